@@ -1,0 +1,27 @@
+// Live progress of an embedded run on stderr: one line redrawn in place on a terminal, a line every
+// few seconds otherwise.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+
+#include "worker/run/discharge.h"
+
+namespace siloflow::cli {
+
+class ProgressDisplay : public run::DischargeObserver {
+ public:
+  ProgressDisplay(std::FILE* out, bool enabled);
+  ~ProgressDisplay() override;
+  void on_progress(const run::Progress& p) override;
+  void finish();
+
+ private:
+  std::FILE* out_;
+  bool enabled_;
+  bool terminal_;
+  bool line_open_ = false;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace siloflow::cli

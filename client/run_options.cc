@@ -1,0 +1,150 @@
+#include "client/run_options.h"
+
+#include <map>
+#include <sstream>
+
+#include "client/units.h"
+
+namespace siloflow::cli {
+
+void RunOptions::add_to(CLI::App& c) {
+  c.add_option("--width", width, "Silo width W (default 40cm)")->group("Silo");
+  c.add_option("--radius", radius, "Orifice radius R, the orifice is |x| < R (default 1cm)")
+      ->group("Silo");
+  c.add_option("--beta", beta, "Hopper angle from the horizontal in degrees, 0 = flat silo")
+      ->group("Silo");
+  c.add_option("--gap", gap, "Plate gap (default 1.10d)")->group("Silo");
+  c.add_option("--wall-friction", wall_friction, "Bead-plate friction mu_w (default 0.23)")
+      ->group("Silo");
+  c.add_option("--diameter", diameter, "Bead diameter d (default 0.1cm)")->group("Beads");
+  c.add_option("--density", density, "Bead density in g/cm^3 (default 7.52)")->group("Beads");
+  c.add_option("--friction", friction, "Bead-bead and bead-wall friction mu (default 0.25)")
+      ->group("Beads");
+  c.add_option("--stiffness", stiffness, "Normal stiffness k_n in g/s^2 (default 1.94e6)")
+      ->group("Beads");
+  c.add_option("--restitution", restitution, "Bead-bead restitution e_n (default 0.9)")
+      ->group("Beads");
+  c.add_option("--stiffness-ratio", stiffness_ratio, "k_s/k_n (default 2/7)")->group("Beads");
+  c.add_option("--damping-ratio", damping_ratio, "gamma_n/gamma_s (default 3)")->group("Beads");
+  c.add_option("--beads", beads, "Number of beads in the fill (default 120000)")->group("Fill");
+  c.add_option("--fill-height", fill_height, "Fill every lattice site up to this height instead")
+      ->group("Fill");
+  c.add_option("--seed", seed, "Random seed of the initial velocities and reinjection")
+      ->group("Fill");
+  c.add_flag("--reinject", reinject, "Put beads that fall out back on top (steady state)")
+      ->group("Protocol");
+  c.add_option("--settle-energy", settle_energy,
+               "Settled when the kinetic energy per bead falls below this, in erg (default 1e-7)")
+      ->group("Protocol");
+  c.add_option("--settle-time", settle_time, "Longest settling time (default 1s)")
+      ->group("Protocol");
+  c.add_option("--max-time", max_time, "Longest discharge after the opening (default 30s)")
+      ->group("Protocol");
+  c.add_option("--clog-time", clog_time,
+               "Clogged when no bead crosses the exit for this long (default 0.5s)")
+      ->group("Protocol");
+  c.add_option("--removal-depth", removal_depth, "Beads below -depth leave (default 20d)")
+      ->group("Protocol");
+  c.add_option("--blocks", blocks, "Flow-rate blocks averaged into Q (default 64)")
+      ->group("Flow rate");
+  c.add_option("--block-size", block_size, "Beads per flow-rate block (default 80)")
+      ->group("Flow rate");
+  c.add_option("--skip-blocks", skip_blocks, "Transient blocks skipped (default 5)")
+      ->group("Flow rate");
+  c.add_option("--dt", dt, "Time step (default t_c/50)")->group("Numerics");
+  c.add_option("--skin", skin, "Neighbour-list skin (default 0.15d)")->group("Numerics");
+  c.add_option("--max-overlap", max_overlap, "Overlap that counts as a failure (default 0.1d)")
+      ->group("Numerics");
+}
+
+namespace {
+
+// Canonical field names (ParameterError::field) → the option a user typed.
+const std::map<std::string, std::string>& option_of_field() {
+  static const std::map<std::string, std::string> m = {
+      {"width_cm", "--width"},
+      {"orifice_radius_cm", "--radius"},
+      {"hopper_angle_deg", "--beta"},
+      {"gap_over_d", "--gap"},
+      {"plate_friction", "--wall-friction"},
+      {"friction", "--friction"},
+      {"diameter_cm", "--diameter"},
+      {"density_g_cm3", "--density"},
+      {"normal_stiffness_g_s2", "--stiffness"},
+      {"restitution", "--restitution"},
+      {"tangential_stiffness_ratio", "--stiffness-ratio"},
+      {"damping_ratio", "--damping-ratio"},
+      {"time_step_s", "--dt"},
+      {"skin_over_d", "--skin"},
+      {"max_overlap_over_d", "--max-overlap"},
+      {"removal_depth_over_d", "--removal-depth"},
+      {"bead_count", "--beads"},
+      {"fill_height_cm", "--fill-height"},
+      {"settle_energy_per_bead_erg", "--settle-energy"},
+      {"settle_max_time_s", "--settle-time"},
+      {"max_discharge_time_s", "--max-time"},
+      {"clog_time_s", "--clog-time"},
+      {"beads_per_block", "--block-size"},
+      {"skip_blocks", "--skip-blocks"},
+      {"blocks", "--blocks"},
+  };
+  return m;
+}
+
+}  // namespace
+
+run::DischargeSpec RunOptions::resolve() const {
+  run::DischargeSpec spec;
+  auto& m = spec.simulation.material;
+  auto& s = spec.simulation.silo;
+  auto& n = spec.simulation.numerics;
+  auto num = [](const std::string& text, const char* option, double& out) {
+    if (!text.empty()) out = parse_number(text, option);
+  };
+  // The diameter first: other lengths may be given in diameters.
+  if (!diameter.empty()) m.diameter_cm = parse_length(diameter, "--diameter").cm(0.1);
+  const double d = m.diameter_cm;
+  num(density, "--density", m.density_g_cm3);
+  num(stiffness, "--stiffness", m.normal_stiffness_g_s2);
+  num(restitution, "--restitution", m.restitution);
+  num(friction, "--friction", m.friction);
+  num(wall_friction, "--wall-friction", m.plate_friction);
+  num(stiffness_ratio, "--stiffness-ratio", m.tangential_stiffness_ratio);
+  num(damping_ratio, "--damping-ratio", m.damping_ratio);
+  if (!width.empty()) s.width_cm = parse_length(width, "--width").cm(d);
+  if (!radius.empty()) s.orifice_radius_cm = parse_length(radius, "--radius").cm(d);
+  if (!beta.empty()) s.hopper_angle_deg = parse_angle_deg(beta, "--beta");
+  if (!gap.empty()) s.gap_over_d = parse_length(gap, "--gap").diameters(d);
+  if (!dt.empty()) n.time_step_s = parse_time_s(dt, "--dt");
+  if (!dt.empty() && !(n.time_step_s > 0.0)) {
+    throw UsageError("--dt: time_step_s must be in (0, t_c/10] s, got " + dt);
+  }
+  if (!skin.empty()) n.skin_over_d = parse_length(skin, "--skin").diameters(d);
+  if (!removal_depth.empty()) {
+    n.removal_depth_over_d = parse_length(removal_depth, "--removal-depth").diameters(d);
+  }
+  if (!max_overlap.empty()) n.max_overlap_over_d = parse_length(max_overlap, "--max-overlap").diameters(d);
+  n.reinject = reinject;
+  spec.simulation.seed = seed;
+  spec.fill.seed = seed;
+  spec.fill.bead_count = beads;
+  if (!fill_height.empty()) spec.fill.fill_height_cm = parse_length(fill_height, "--fill-height").cm(d);
+  num(settle_energy, "--settle-energy", spec.settle.kinetic_energy_per_bead_erg);
+  if (!settle_time.empty()) spec.settle.max_time_s = parse_time_s(settle_time, "--settle-time");
+  if (!max_time.empty()) spec.limits.max_time_s = parse_time_s(max_time, "--max-time");
+  if (!clog_time.empty()) spec.limits.clog_time_s = parse_time_s(clog_time, "--clog-time");
+  spec.flow.blocks = blocks;
+  spec.flow.beads_per_block = block_size;
+  spec.flow.skip_blocks = skip_blocks;
+
+  const auto errors = run::validate(spec);
+  if (!errors.empty()) {
+    const auto& e = errors.front();
+    const auto it = option_of_field().find(e.field);
+    const std::string option = it == option_of_field().end() ? e.field : it->second;
+    throw UsageError(option + ": " + e.message());
+  }
+  return spec;
+}
+
+}  // namespace siloflow::cli

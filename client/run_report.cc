@@ -1,0 +1,133 @@
+#include "client/run_report.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "worker/dem/material.h"
+#include "worker/dem/simulation_config.h"
+
+#ifndef SILOFLOW_ENGINE_VERSION
+#define SILOFLOW_ENGINE_VERSION "unknown"
+#endif
+
+namespace siloflow::cli {
+
+nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
+                                       const run::DischargeResult& r) {
+  const auto& m = spec.simulation.material;
+  const auto& s = spec.simulation.silo;
+  const auto& n = spec.simulation.numerics;
+  nlohmann::ordered_json p;
+  p["width_cm"] = s.width_cm;
+  p["orifice_radius_cm"] = s.orifice_radius_cm;
+  p["hopper_angle_deg"] = s.hopper_angle_deg;
+  p["gap_over_d"] = s.gap_over_d;
+  p["gap_cm"] = s.gap_over_d * m.diameter_cm;
+  p["plate_friction"] = m.plate_friction;
+  p["friction"] = m.friction;
+  p["diameter_cm"] = m.diameter_cm;
+  p["density_g_cm3"] = m.density_g_cm3;
+  p["bead_mass_g"] = dem::derive_contact_constants(m).mass_g;
+  p["normal_stiffness_g_s2"] = m.normal_stiffness_g_s2;
+  p["restitution"] = m.restitution;
+  p["tangential_stiffness_ratio"] = m.tangential_stiffness_ratio;
+  p["damping_ratio"] = m.damping_ratio;
+  p["normal_damping_g_s"] = dem::derive_contact_constants(m).gamma_n_g_s;
+  p["collision_time_s"] = dem::collision_time_s(m);
+  p["time_step_s"] = r.time_step_s;
+  p["skin_over_d"] = n.skin_over_d;
+  p["max_overlap_over_d"] = n.max_overlap_over_d;
+  p["removal_depth_over_d"] = n.removal_depth_over_d;
+  p["reinject"] = n.reinject;
+  p["bead_count"] = r.beads_initial;
+  p["fill_height_cm"] = spec.fill.fill_height_cm;
+  p["fill_spacing_over_d"] = spec.fill.spacing_over_d;
+  p["fill_speed_cm_s"] = spec.fill.speed_cm_s;
+  p["settle_energy_per_bead_erg"] = spec.settle.kinetic_energy_per_bead_erg;
+  p["settle_max_time_s"] = spec.settle.max_time_s;
+  p["max_discharge_time_s"] = spec.limits.max_time_s;
+  p["clog_time_s"] = spec.limits.clog_time_s;
+  p["beads_per_block"] = spec.flow.beads_per_block;
+  p["skip_blocks"] = spec.flow.skip_blocks;
+  p["blocks"] = spec.flow.blocks;
+
+  nlohmann::ordered_json j;
+  j["engine_version"] = SILOFLOW_ENGINE_VERSION;
+  j["seed"] = spec.simulation.seed;
+  j["threads"] = r.threads;
+  j["parameters"] = p;
+  j["settling"] = {{"ended_by", run::to_string(r.settle_end)},
+                   {"time_s", r.settle_time_s},
+                   {"kinetic_energy_per_bead_erg", r.settle_kinetic_energy_per_bead_erg}};
+  nlohmann::ordered_json discharge = {{"ended_by", run::to_string(r.end)},
+                                      {"time_s", r.discharge_time_s},
+                                      {"crossings", r.crossings},
+                                      {"beads_above_exit", r.beads_above_exit},
+                                      {"beads_reinjected", r.beads_reinjected}};
+  discharge["clog_time_s"] = r.clog_time_s >= 0 ? nlohmann::ordered_json(r.clog_time_s) : nullptr;
+  j["discharge"] = discharge;
+  nlohmann::ordered_json blocks = nlohmann::ordered_json::array();
+  nlohmann::ordered_json windows = nlohmann::ordered_json::array();
+  for (const auto& b : r.flow.blocks) {
+    blocks.push_back(b.rate_beads_per_s);
+    windows.push_back({b.t_start_s, b.t_end_s});
+  }
+  j["flow_rate"] = {{"mean_beads_per_s", r.flow.mean_beads_per_s},
+                    {"std_beads_per_s", r.flow.std_beads_per_s},
+                    {"sem_beads_per_s", r.flow.sem_beads_per_s},
+                    {"mass_g_per_s", r.flow.mass_g_per_s},
+                    {"complete", r.flow.complete},
+                    {"blocks", blocks},
+                    {"block_windows_s", windows}};
+  j["steps"] = r.steps;
+  j["sim_time_s"] = r.settle_time_s + r.discharge_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  return j;
+}
+
+std::string run_report_text(const run::DischargeSpec& spec, const run::DischargeResult& r) {
+  const auto& s = spec.simulation.silo;
+  const auto& m = spec.simulation.material;
+  char buf[512];
+  std::ostringstream o;
+  std::snprintf(buf, sizeof buf,
+                "siloflow %s  W = %g cm  R = %g cm  beta = %g deg  gap = %.3g d  mu_w = %g\n",
+                SILOFLOW_ENGINE_VERSION, s.width_cm, s.orifice_radius_cm, s.hopper_angle_deg,
+                s.gap_over_d, m.plate_friction);
+  o << buf;
+  std::snprintf(buf, sizeof buf, "  beads %lld, seed %llu, dt = %.4g s, %d thread%s\n",
+                static_cast<long long>(r.beads_initial),
+                static_cast<unsigned long long>(spec.simulation.seed), r.time_step_s, r.threads,
+                r.threads == 1 ? "" : "s");
+  o << buf;
+  std::snprintf(buf, sizeof buf, "  settled:   %.3f s (%s, KE %.2e erg per bead)\n",
+                r.settle_time_s,
+                r.settle_end == run::SettleEnd::kEnergyThreshold ? "energy below threshold"
+                                                                 : "time limit reached",
+                r.settle_kinetic_energy_per_bead_erg);
+  o << buf;
+  std::snprintf(buf, sizeof buf, "  discharge: %.3f s, %s; %lld beads crossed the exit\n",
+                r.discharge_time_s, run::to_string(r.end), static_cast<long long>(r.crossings));
+  o << buf;
+  if (r.end == run::DischargeEnd::kClogged) {
+    std::snprintf(buf, sizeof buf, "  clogged at t = %.3f s (last crossing)\n", r.clog_time_s);
+    o << buf;
+  }
+  if (!r.flow.blocks.empty()) {
+    std::snprintf(buf, sizeof buf,
+                  "  flow rate: Q = %.0f +- %.0f beads/s (std; s.e.m. %.0f) = %.3f g/s over %zu "
+                  "blocks of %d%s\n",
+                  r.flow.mean_beads_per_s, r.flow.std_beads_per_s, r.flow.sem_beads_per_s,
+                  r.flow.mass_g_per_s, r.flow.blocks.size(), spec.flow.beads_per_block,
+                  r.flow.complete ? "" : " (incomplete)");
+  } else {
+    std::snprintf(buf, sizeof buf, "  flow rate: no block measured\n");
+  }
+  o << buf;
+  std::snprintf(buf, sizeof buf, "  cost:      %lld steps in %.1f s wall time\n",
+                static_cast<long long>(r.steps), r.wall_time_s);
+  o << buf;
+  return o.str();
+}
+
+}  // namespace siloflow::cli

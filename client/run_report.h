@@ -1,0 +1,18 @@
+// What `siloflow run` prints at the end: one JSON object (--json), or a summary a person reads.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "worker/run/discharge.h"
+
+namespace siloflow::cli {
+
+// Every resolved parameter (units in the key names), how settling and the discharge ended, the
+// flow rate with its blocks, and the run's cost.
+nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
+                                       const run::DischargeResult& result);
+
+std::string run_report_text(const run::DischargeSpec& spec, const run::DischargeResult& result);
+
+}  // namespace siloflow::cli

@@ -1,0 +1,796 @@
+#include "worker/dem/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "worker/dem/contact_law.h"
+#include "worker/dem/rng.h"
+#include "worker/dem/thread_team.h"
+#include "worker/dem/vec3.h"
+
+namespace siloflow::dem {
+namespace {
+
+constexpr int kWallSlots = 3;  // segments a bead can be near at once (a corner has two)
+constexpr std::uint32_t kNone = 0xffffffffu;
+
+// An exit-line crossing seen in the first half of a step, completed once the step's final velocity
+// is known.
+struct PendingCrossing {
+  std::uint32_t index;
+  std::int64_t step;
+  std::uint32_t sequence;
+  std::int64_t bead_id;
+  double t0_s, x_old, z_old, vx_old, vz_old;
+};
+
+struct FinishedCrossing {
+  std::int64_t step;
+  std::uint32_t sequence;
+  ExitCrossing crossing;
+};
+
+struct alignas(64) ThreadScratch {
+  double max_displacement2 = 0.0;
+  double max_overlap = 0.0;
+  std::uint32_t bad_index = kNone;  // first bead of this thread that left the domain or went NaN
+  std::vector<PendingCrossing> pending;
+  std::vector<FinishedCrossing> finished;
+  std::array<Vec3, kWallKindCount + 1> wall_force{};  // last slot: the plates
+};
+
+}  // namespace
+
+struct Simulation::Impl {
+  Impl(const SimulationConfig& cfg, int threads)
+      : config(cfg), c(derive_contact_constants(cfg.material)), team(threads), rng(cfg.seed) {}
+
+  SimulationConfig config;
+  ContactConstants c;
+  ThreadTeam team;
+  Rng rng;
+  double dt = 0, half_dt = 0, inv_mass = 0, inv_inertia = 0, gap_cm = 0;
+  double skin_cm = 0, cutoff2 = 0, removal_z = 0, walls_top = 0, x_limit = 0;
+  bool open = false;
+  bool walls_changed = true;
+  bool rebuild_needed = true;
+  std::vector<WallSegment> walls;
+  std::int64_t step = 0;  // advanced only between team runs; threads count their own steps
+  double time = 0.0;
+  std::int64_t steps_done = 0;
+  std::int64_t next_id = 0;
+  std::int64_t rebuilds = 0, removed = 0, reinjected = 0;
+  double last_max_overlap = 0.0;
+  double insertion_z = 0.0;  // where reinjected beads come back
+  std::vector<ThreadScratch> scratch;
+  std::vector<PendingCrossing> pending;  // this step's, all threads, in bead order
+  std::vector<ExitCrossing> crossings;   // not yet taken
+
+  // Beads, structure of arrays, in cell order.
+  std::size_t n = 0;
+  std::vector<std::int64_t> id;
+  std::vector<std::uint8_t> crossed;
+  std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;  // v, ω: full step after a step
+  std::vector<double> vpx, vpy, vpz, wpx, wpy, wpz;     // predicted, for the dashpots
+  std::vector<double> fx, fy, fz, tx, ty, tz;           // force, torque of the last step
+  std::vector<double> x0, z0;                           // positions at the last rebuild
+  std::vector<std::int8_t> wall_seg;                    // n × kWallSlots, −1 = empty
+  std::vector<double> wall_xi;                          // n × kWallSlots × 3
+  std::vector<double> plate_xi;                         // n × 2 × 3 (y = 0, y = ε)
+
+  // Half neighbour list (CSR by owner) with each pair's spring and its last force and torque.
+  std::vector<std::uint32_t> pair_offset, partner;
+  std::vector<double> xi_x, xi_y, xi_z, pf_x, pf_y, pf_z, pt_x, pt_y, pt_z;
+  // For each bead, the pairs in which it is the partner, in pair order.
+  std::vector<std::uint32_t> rev_offset, rev_pair;
+
+  // Rebuild scratch.
+  std::vector<std::uint32_t> order, old_to_new, cell_of, cell_start, counts;
+  std::vector<std::uint32_t> hist_offset, hist_partner;
+  std::vector<double> hist_xi;
+  std::vector<double> tmp_d;
+  std::vector<std::int64_t> tmp_i64;
+  std::vector<std::uint8_t> tmp_u8;
+  std::vector<std::int8_t> tmp_i8;
+  int grid_nx = 0, grid_nz = 0;
+  double grid_x0 = 0, grid_z0 = 0, grid_inv = 0;
+
+  std::vector<std::vector<double>*> per_bead_doubles() {
+    return {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &vpx, &vpy, &vpz,
+            &wpx, &wpy, &wpz, &fx, &fy, &fz, &tx, &ty, &tz, &x0, &z0};
+  }
+
+  std::size_t begin(int t) const { return ThreadTeam::begin(n, t, team.size()); }
+  std::size_t end(int t) const { return ThreadTeam::begin(n, t + 1, team.size()); }
+
+  void setup(const std::vector<BeadState>& beads);
+  void body(int tid, std::int64_t steps);
+  void integrate_first(int tid, std::int64_t step_now);
+  void compute_forces(int tid);
+  void finish_step(int tid);
+  void rebuild(int tid);
+  void rebuild_sort();        // serial: remove/reinject, cell sort, old → new map
+  void rebuild_history();     // serial: the old list's springs by new index; beads reordered
+  void rebuild_count(int tid);
+  void rebuild_fill(int tid);
+  void rebuild_reverse();     // serial
+  void reinject_bead(std::uint32_t i);
+  void wall_candidates(std::size_t i, bool keep_history);
+  [[noreturn]] void fail_bad_bead(std::uint32_t index) const;
+};
+
+void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
+  const double d = c.diameter_cm;
+  dt = resolved_time_step_s(config);
+  half_dt = 0.5 * dt;
+  inv_mass = 1.0 / c.mass_g;
+  inv_inertia = 1.0 / c.inertia_g_cm2;
+  gap_cm = config.silo.gap_over_d * d;
+  skin_cm = config.numerics.skin_over_d * d;
+  cutoff2 = (d + skin_cm) * (d + skin_cm);
+  removal_z = -config.numerics.removal_depth_over_d * d;
+  x_limit = 0.5 * config.silo.width_cm + c.radius_cm;
+  double top = hopper_height_cm(config.silo);
+  for (const auto& b : beads) top = std::max(top, b.z);
+  walls_top = top + config.silo.width_cm + 10.0;
+  walls = build_walls(config.silo, open, walls_top);
+  scratch.resize(static_cast<std::size_t>(team.size()));
+
+  n = beads.size();
+  id.resize(n);
+  crossed.assign(n, 0);
+  for (auto* f : per_bead_doubles()) f->assign(n, 0.0);
+  wall_seg.assign(n * kWallSlots, -1);
+  wall_xi.assign(n * kWallSlots * 3, 0.0);
+  plate_xi.assign(n * 6, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const BeadState& b = beads[i];
+    id[i] = b.id;
+    next_id = std::max(next_id, b.id + 1);
+    x[i] = b.x, y[i] = b.y, z[i] = b.z;
+    vx[i] = b.vx, vy[i] = b.vy, vz[i] = b.vz;
+    wx[i] = b.wx, wy[i] = b.wy, wz[i] = b.wz;
+    fz[i] = -c.mass_g * kGravity_cm_s2;  // the first half-kick sees gravity only
+    if (!(std::fabs(b.x) <= x_limit && b.y >= 0 && b.y <= gap_cm && b.z <= walls_top)) {
+      std::ostringstream s;
+      s << "bead " << b.id << " starts outside the silo at (" << b.x << ", " << b.y << ", " << b.z
+        << ") cm";
+      throw SimulationError(s.str());
+    }
+  }
+  pair_offset.assign(n + 1, 0);
+  rev_offset.assign(n + 1, 0);
+}
+
+void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
+  std::ostringstream s;
+  s.precision(6);
+  s << "numerical failure at t = " << time << " s (step " << step << "): bead " << id[index]
+    << " is at (" << x[index] << ", " << y[index] << ", " << z[index]
+    << ") cm, outside the silo (|x| <= " << x_limit << ", 0 <= y <= " << gap_cm
+    << ", z <= " << walls_top << ") or not finite; try a smaller time step";
+  throw SimulationError(s.str());
+}
+
+// --- the step ---------------------------------------------------------------------------------
+
+void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
+  const double t_now = static_cast<double>(step_now) * dt;
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  ts.max_displacement2 = 0.0;
+  ts.bad_index = kNone;
+  ts.pending.clear();
+  double maxd2 = 0.0;
+  const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia;
+  for (std::size_t i = begin(tid), e = end(tid); i < e; ++i) {
+    const double xo = x[i], zo = z[i], vxo = vx[i], vzo = vz[i];
+    vx[i] += hk * fx[i];
+    vy[i] += hk * fy[i];
+    vz[i] += hk * fz[i];
+    wx[i] += hr * tx[i];
+    wy[i] += hr * ty[i];
+    wz[i] += hr * tz[i];
+    x[i] += dt * vx[i];
+    y[i] += dt * vy[i];
+    z[i] += dt * vz[i];
+    // Predicted velocities at t + dt, from the last force, for the velocity-dependent forces.
+    vpx[i] = vx[i] + hk * fx[i];
+    vpy[i] = vy[i] + hk * fy[i];
+    vpz[i] = vz[i] + hk * fz[i];
+    wpx[i] = wx[i] + hr * tx[i];
+    wpy[i] = wy[i] + hr * ty[i];
+    wpz[i] = wz[i] + hr * tz[i];
+    const double dx = x[i] - x0[i], dz = z[i] - z0[i];
+    maxd2 = std::max(maxd2, dx * dx + dz * dz);
+    // Written so that NaN fails it.
+    if (!(std::fabs(x[i]) <= x_limit && y[i] >= 0.0 && y[i] <= gap_cm && z[i] <= walls_top) &&
+        ts.bad_index == kNone) {
+      ts.bad_index = static_cast<std::uint32_t>(i);
+    }
+    if (zo > 0.0 && z[i] <= 0.0 && !crossed[i]) {
+      crossed[i] = 1;
+      ts.pending.push_back(
+          {static_cast<std::uint32_t>(i), step_now, 0, id[i], t_now, xo, zo, vxo, vzo});
+    }
+  }
+  ts.max_displacement2 = maxd2;
+}
+
+void Simulation::Impl::compute_forces(int tid) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  ts.wall_force.fill(Vec3{});
+  const double d = c.diameter_cm, d2 = d * d, rad = c.radius_cm, mu = c.friction;
+  double max_overlap = 0.0;
+  for (std::size_t i = begin(tid), e = end(tid); i < e; ++i) {
+    const Vec3 ri{x[i], y[i], z[i]};
+    const Vec3 vi{vpx[i], vpy[i], vpz[i]};
+    const Vec3 wi{wpx[i], wpy[i], wpz[i]};
+    for (std::uint32_t p = pair_offset[i], pe = pair_offset[i + 1]; p < pe; ++p) {
+      const std::uint32_t j = partner[p];
+      const Vec3 dr{ri.x - x[j], ri.y - y[j], ri.z - z[j]};
+      const double r2 = dot(dr, dr);
+      if (r2 >= d2) {
+        xi_x[p] = xi_y[p] = xi_z[p] = 0.0;
+        pf_x[p] = pf_y[p] = pf_z[p] = 0.0;
+        pt_x[p] = pt_y[p] = pt_z[p] = 0.0;
+        continue;
+      }
+      const double r = std::sqrt(r2);
+      const Vec3 nrm = (1.0 / r) * dr;
+      const double overlap = d - r;
+      max_overlap = std::max(max_overlap, overlap);
+      const Vec3 wsum{wi.x + wpx[j], wi.y + wpy[j], wi.z + wpz[j]};
+      const Vec3 v = Vec3{vi.x - vpx[j], vi.y - vpy[j], vi.z - vpz[j]} - rad * cross(wsum, nrm);
+      Vec3 s{xi_x[p], xi_y[p], xi_z[p]};
+      const ContactForce f = contact_force(c, nrm, overlap, v, s, mu, dt);
+      const Vec3 t = rad * cross(f.tangential, nrm);
+      xi_x[p] = s.x, xi_y[p] = s.y, xi_z[p] = s.z;
+      pf_x[p] = f.force.x, pf_y[p] = f.force.y, pf_z[p] = f.force.z;
+      pt_x[p] = t.x, pt_y[p] = t.y, pt_z[p] = t.z;
+    }
+
+    // Walls and plates: the bead sums these itself, first, in a fixed order.
+    Vec3 force{}, torque{};
+    auto wall_contact = [&](Vec3 nrm, double overlap, double* xi, double friction, Vec3& load) {
+      max_overlap = std::max(max_overlap, overlap);
+      const Vec3 v = vi - rad * cross(wi, nrm);
+      Vec3 s{xi[0], xi[1], xi[2]};
+      const ContactForce f = contact_force(c, nrm, overlap, v, s, friction, dt);
+      xi[0] = s.x, xi[1] = s.y, xi[2] = s.z;
+      force = force + f.force;
+      torque = torque + rad * cross(f.tangential, nrm);
+      load = load - f.force;
+    };
+    double* pxi = &plate_xi[i * 6];
+    Vec3& plate_load = ts.wall_force[kWallKindCount];
+    if (ri.y < rad) {
+      wall_contact({0.0, 1.0, 0.0}, rad - ri.y, pxi, c.plate_friction, plate_load);
+    } else {
+      pxi[0] = pxi[1] = pxi[2] = 0.0;
+    }
+    if (ri.y > gap_cm - rad) {
+      wall_contact({0.0, -1.0, 0.0}, ri.y - (gap_cm - rad), pxi + 3, c.plate_friction, plate_load);
+    } else {
+      pxi[3] = pxi[4] = pxi[5] = 0.0;
+    }
+    for (int k = 0; k < kWallSlots; ++k) {
+      const int seg = wall_seg[i * kWallSlots + static_cast<std::size_t>(k)];
+      if (seg < 0) break;
+      double* wxi = &wall_xi[(i * kWallSlots + static_cast<std::size_t>(k)) * 3];
+      const WallSegment& w = walls[static_cast<std::size_t>(seg)];
+      const double ex = w.bx_cm - w.ax_cm, ez = w.bz_cm - w.az_cm;
+      const double t = ((ri.x - w.ax_cm) * ex + (ri.z - w.az_cm) * ez) / (ex * ex + ez * ez);
+      double cx, cz;
+      bool touch = true;
+      if (t < 0.0) {
+        touch = w.a_is_edge;
+        cx = w.ax_cm, cz = w.az_cm;
+      } else if (t > 1.0) {
+        touch = w.b_is_edge;
+        cx = w.bx_cm, cz = w.bz_cm;
+      } else {
+        cx = w.ax_cm + t * ex, cz = w.az_cm + t * ez;
+      }
+      const double ddx = ri.x - cx, ddz = ri.z - cz;
+      const double dist2 = ddx * ddx + ddz * ddz;
+      if (!touch || dist2 >= rad * rad) {
+        wxi[0] = wxi[1] = wxi[2] = 0.0;
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      wall_contact({ddx / dist, 0.0, ddz / dist}, rad - dist, wxi, mu,
+                   ts.wall_force[static_cast<std::size_t>(w.kind)]);
+    }
+    fx[i] = force.x, fy[i] = force.y, fz[i] = force.z;
+    tx[i] = torque.x, ty[i] = torque.y, tz[i] = torque.z;
+  }
+  ts.max_overlap = max_overlap;
+}
+
+void Simulation::Impl::finish_step(int tid) {
+  const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia;
+  const double weight = c.mass_g * kGravity_cm_s2;
+  const std::size_t b = begin(tid), e = end(tid);
+  for (std::size_t i = b; i < e; ++i) {
+    double f0 = fx[i], f1 = fy[i], f2 = fz[i], t0 = tx[i], t1 = ty[i], t2 = tz[i];
+    for (std::uint32_t p = pair_offset[i], pe = pair_offset[i + 1]; p < pe; ++p) {
+      f0 += pf_x[p], f1 += pf_y[p], f2 += pf_z[p];
+      t0 += pt_x[p], t1 += pt_y[p], t2 += pt_z[p];
+    }
+    // Newton's third law; the torques of equal spheres on each other are equal.
+    for (std::uint32_t q = rev_offset[i], qe = rev_offset[i + 1]; q < qe; ++q) {
+      const std::uint32_t p = rev_pair[q];
+      f0 -= pf_x[p], f1 -= pf_y[p], f2 -= pf_z[p];
+      t0 += pt_x[p], t1 += pt_y[p], t2 += pt_z[p];
+    }
+    f2 -= weight;
+    fx[i] = f0, fy[i] = f1, fz[i] = f2;
+    tx[i] = t0, ty[i] = t1, tz[i] = t2;
+    vx[i] += hk * f0;
+    vy[i] += hk * f1;
+    vz[i] += hk * f2;
+    wx[i] += hr * t0;
+    wy[i] += hr * t1;
+    wz[i] += hr * t2;
+  }
+  // Complete this thread's crossings: the exact crossing time for a constant acceleration over the
+  // step, and the velocity and position there (exact for free fall).
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  for (const PendingCrossing& pc : pending) {
+    if (pc.index < b || pc.index >= e) continue;
+    const std::size_t i = pc.index;
+    const double az = (vz[i] - pc.vz_old) / dt, ax = (vx[i] - pc.vx_old) / dt;
+    double tau = -1.0;
+    const double disc = pc.vz_old * pc.vz_old - 2.0 * az * pc.z_old;
+    if (az != 0.0 && disc >= 0.0) {
+      // Roots of z_old + v τ + a τ²/2 = 0, computed without cancellation.
+      const double q = -0.5 * (pc.vz_old - std::sqrt(disc));
+      const double r1 = q / (0.5 * az), r2 = q != 0.0 ? pc.z_old / q : -1.0;
+      for (double r : {r1, r2}) {
+        if (r >= 0.0 && r <= dt * (1.0 + 1e-9) && (tau < 0.0 || r < tau)) tau = r;
+      }
+    }
+    if (tau < 0.0) tau = dt * pc.z_old / (pc.z_old - z[i]);  // linear fallback
+    ExitCrossing ec;
+    ec.time_s = pc.t0_s + tau;
+    ec.bead_id = pc.bead_id;
+    ec.x_cm = pc.x_old + pc.vx_old * tau + 0.5 * ax * tau * tau;
+    ec.vx_cm_s = pc.vx_old + ax * tau;
+    ec.vz_cm_s = pc.vz_old + az * tau;
+    ts.finished.push_back({pc.step, pc.sequence, ec});
+  }
+}
+
+void Simulation::Impl::body(int tid, std::int64_t steps) {
+  const double trigger2 = 0.25 * skin_cm * skin_cm;
+  const std::size_t nt = scratch.size();
+  const std::int64_t first_step = step;
+  if (tid == 0) steps_done = 0;
+  for (std::int64_t s = 0; s < steps; ++s) {
+    integrate_first(tid, first_step + s);
+    team.barrier();
+    // Every thread reads the same flags and so takes the same branch.
+    double maxd2 = 0.0;
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (scratch[t].bad_index != kNone) return;
+      maxd2 = std::max(maxd2, scratch[t].max_displacement2);
+    }
+    if (tid == 0) {
+      pending.clear();
+      for (auto& ts : scratch) {
+        for (auto& pc : ts.pending) {
+          pc.sequence = static_cast<std::uint32_t>(pending.size());
+          pending.push_back(pc);
+        }
+      }
+    }
+    if (rebuild_needed || maxd2 > trigger2) rebuild(tid);
+    compute_forces(tid);
+    team.barrier();
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (scratch[t].max_overlap > config.numerics.max_overlap_over_d * c.diameter_cm) return;
+    }
+    finish_step(tid);
+    if (tid == 0) steps_done = s + 1;
+  }
+}
+
+// --- the neighbour list ----------------------------------------------------------------------
+
+void Simulation::Impl::rebuild(int tid) {
+  team.barrier();  // everyone has read rebuild_needed and the displacement flags
+  if (tid == 0) {
+    rebuild_sort();
+    rebuild_history();
+    counts.resize(n);
+  }
+  team.barrier();
+  rebuild_count(tid);
+  team.barrier();
+  if (tid == 0) {
+    pair_offset.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) pair_offset[i + 1] = pair_offset[i] + counts[i];
+    const std::size_t np = pair_offset[n];
+    partner.resize(np);
+    for (auto* v : {&xi_x, &xi_y, &xi_z, &pf_x, &pf_y, &pf_z, &pt_x, &pt_y, &pt_z}) v->resize(np);
+  }
+  team.barrier();
+  rebuild_fill(tid);
+  team.barrier();
+  if (tid == 0) {
+    rebuild_reverse();
+    rebuild_needed = false;
+    walls_changed = false;
+    ++rebuilds;
+  }
+  team.barrier();
+}
+
+void Simulation::Impl::rebuild_sort() {
+  const std::size_t n_old = n;
+  // Beads below the removal depth leave, or are put back on top of the packing at rest.
+  std::vector<std::uint32_t> fallen;
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (z[i] < removal_z) fallen.push_back(static_cast<std::uint32_t>(i));
+  }
+  old_to_new.assign(n_old, kNone);
+  std::vector<std::uint8_t> gone(n_old, 0);
+  for (const std::uint32_t i : fallen) {
+    if (config.numerics.reinject) {
+      reinject_bead(i);
+    } else {
+      gone[i] = 1;
+      ++removed;
+    }
+  }
+
+  // Counting sort by cell of a 2-D grid in x–z whose cells are one cutoff wide.
+  double zmin = INFINITY, zmax = -INFINITY;
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (gone[i]) continue;
+    zmin = std::min(zmin, z[i]);
+    zmax = std::max(zmax, z[i]);
+  }
+  if (!std::isfinite(zmin)) zmin = zmax = 0.0;
+  const double cell = c.diameter_cm + skin_cm;
+  grid_x0 = -x_limit - cell;
+  grid_z0 = zmin - cell;
+  grid_inv = 1.0 / cell;
+  grid_nx = static_cast<int>((2.0 * (x_limit + cell)) * grid_inv) + 1;
+  grid_nz = static_cast<int>((zmax - grid_z0 + cell) * grid_inv) + 1;
+  const std::size_t ncell = static_cast<std::size_t>(grid_nx) * static_cast<std::size_t>(grid_nz);
+  cell_start.assign(ncell + 1, 0);
+  cell_of.assign(n_old, 0);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (gone[i]) continue;
+    const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
+    const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
+    cell_of[i] = static_cast<std::uint32_t>(cz * grid_nx + cx);
+    ++cell_start[cell_of[i] + 1];
+  }
+  for (std::size_t k = 0; k < ncell; ++k) cell_start[k + 1] += cell_start[k];
+  const std::size_t n_new = cell_start[ncell];
+  order.assign(n_new, 0);
+  std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (gone[i]) continue;
+    const std::uint32_t k = fill[cell_of[i]]++;
+    order[k] = static_cast<std::uint32_t>(i);
+    old_to_new[i] = k;
+  }
+  for (PendingCrossing& pc : pending) pc.index = old_to_new[pc.index];
+}
+
+// A fallen bead comes back at rest, as a new bead, at a random x on the insertion line (one bead
+// above the packing as it was at the opening) where it overlaps nobody; higher if that row is full.
+void Simulation::Impl::reinject_bead(std::uint32_t i) {
+  const double d = c.diameter_cm;
+  const double half_room = 0.5 * config.silo.width_cm - 0.55 * d;
+  const double clear2 = (1.05 * d) * (1.05 * d);
+  double zi = insertion_z, xi = 0.0;
+  for (int attempt = 0;; ++attempt) {
+    if (attempt > 0 && attempt % 64 == 0) zi += 1.05 * d;
+    xi = rng.uniform(-half_room, half_room);
+    bool free = true;
+    for (std::size_t j = 0; j < n && free; ++j) {
+      const double dx = x[j] - xi, dz = z[j] - zi;
+      free = j == i || dx * dx + dz * dz >= clear2;
+    }
+    if (free) break;
+  }
+  ++reinjected;
+  id[i] = next_id++;
+  crossed[i] = 0;
+  x[i] = xi;
+  y[i] = 0.5 * gap_cm;
+  z[i] = zi;
+  vx[i] = vy[i] = vz[i] = wx[i] = wy[i] = wz[i] = 0.0;
+  vpx[i] = vpy[i] = vpz[i] = wpx[i] = wpy[i] = wpz[i] = 0.0;
+  fx[i] = fy[i] = tx[i] = ty[i] = tz[i] = 0.0;
+  fz[i] = -c.mass_g * kGravity_cm_s2;
+  std::fill_n(&plate_xi[i * 6], 6, 0.0);
+  std::fill_n(&wall_seg[i * kWallSlots], kWallSlots, std::int8_t{-1});
+  std::fill_n(&wall_xi[i * kWallSlots * 3], kWallSlots * 3, 0.0);
+}
+
+void Simulation::Impl::rebuild_history() {
+  const std::size_t n_old = n, n_new = order.size();
+  // The old list's live springs, canonical from the lower new index's side.
+  hist_offset.assign(n_new + 1, 0);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
+      if (xi_x[p] == 0.0 && xi_y[p] == 0.0 && xi_z[p] == 0.0) continue;
+      const std::uint32_t a = old_to_new[i], b = old_to_new[partner[p]];
+      if (a == kNone || b == kNone) continue;
+      ++hist_offset[std::min(a, b) + 1];
+    }
+  }
+  for (std::size_t k = 0; k < n_new; ++k) hist_offset[k + 1] += hist_offset[k];
+  hist_partner.resize(hist_offset[n_new]);
+  hist_xi.resize(3 * hist_offset[n_new]);
+  std::vector<std::uint32_t> fill(hist_offset.begin(), hist_offset.end() - 1);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
+      if (xi_x[p] == 0.0 && xi_y[p] == 0.0 && xi_z[p] == 0.0) continue;
+      const std::uint32_t a = old_to_new[i], b = old_to_new[partner[p]];
+      if (a == kNone || b == kNone) continue;
+      const double sign = a < b ? 1.0 : -1.0;
+      const std::uint32_t k = fill[std::min(a, b)]++;
+      hist_partner[k] = std::max(a, b);
+      hist_xi[3 * k] = sign * xi_x[p];
+      hist_xi[3 * k + 1] = sign * xi_y[p];
+      hist_xi[3 * k + 2] = sign * xi_z[p];
+    }
+  }
+
+  // Bead arrays into the new order.
+  auto permute = [&](auto& v, std::size_t stride, auto& tmp) {
+    tmp.resize(n_new * stride);
+    for (std::size_t k = 0; k < n_new; ++k) {
+      const std::size_t from = order[k];
+      for (std::size_t s = 0; s < stride; ++s) tmp[k * stride + s] = v[from * stride + s];
+    }
+    v.swap(tmp);
+  };
+  for (auto* f : per_bead_doubles()) permute(*f, 1, tmp_d);
+  permute(id, 1, tmp_i64);
+  permute(crossed, 1, tmp_u8);
+  permute(wall_seg, kWallSlots, tmp_i8);
+  permute(wall_xi, kWallSlots * 3, tmp_d);
+  permute(plate_xi, 6, tmp_d);
+  n = n_new;
+}
+
+void Simulation::Impl::rebuild_count(int tid) {
+  const std::size_t e = end(tid);
+  for (std::size_t i = begin(tid); i < e; ++i) {
+    std::uint32_t count = 0;
+    const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
+    const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
+    // The own cell (later beads only) and the four cells after it in sort order.
+    const int dcx[5] = {0, 1, -1, 0, 1}, dcz[5] = {0, 0, 1, 1, 1};
+    for (int k = 0; k < 5; ++k) {
+      const int ax = cx + dcx[k], az = cz + dcz[k];
+      if (ax < 0 || ax >= grid_nx || az >= grid_nz) continue;
+      const std::size_t cell = static_cast<std::size_t>(az) * static_cast<std::size_t>(grid_nx) +
+                               static_cast<std::size_t>(ax);
+      for (std::uint32_t j = std::max<std::uint32_t>(cell_start[cell], k == 0 ? i + 1 : 0);
+           j < cell_start[cell + 1]; ++j) {
+        const double dx = x[i] - x[j], dz = z[i] - z[j];
+        if (dx * dx + dz * dz < cutoff2) ++count;
+      }
+    }
+    counts[i] = count;
+  }
+}
+
+void Simulation::Impl::rebuild_fill(int tid) {
+  const std::size_t e = end(tid);
+  for (std::size_t i = begin(tid); i < e; ++i) {
+    std::uint32_t p = pair_offset[i];
+    const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
+    const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
+    const int dcx[5] = {0, 1, -1, 0, 1}, dcz[5] = {0, 0, 1, 1, 1};
+    for (int k = 0; k < 5; ++k) {
+      const int ax = cx + dcx[k], az = cz + dcz[k];
+      if (ax < 0 || ax >= grid_nx || az >= grid_nz) continue;
+      const std::size_t cell = static_cast<std::size_t>(az) * static_cast<std::size_t>(grid_nx) +
+                               static_cast<std::size_t>(ax);
+      for (std::uint32_t j = std::max<std::uint32_t>(cell_start[cell], k == 0 ? i + 1 : 0);
+           j < cell_start[cell + 1]; ++j) {
+        const double dx = x[i] - x[j], dz = z[i] - z[j];
+        if (dx * dx + dz * dz >= cutoff2) continue;
+        partner[p] = j;
+        xi_x[p] = xi_y[p] = xi_z[p] = 0.0;
+        for (std::uint32_t h = hist_offset[i]; h < hist_offset[i + 1]; ++h) {
+          if (hist_partner[h] == j) {
+            xi_x[p] = hist_xi[3 * h], xi_y[p] = hist_xi[3 * h + 1], xi_z[p] = hist_xi[3 * h + 2];
+            break;
+          }
+        }
+        pf_x[p] = pf_y[p] = pf_z[p] = pt_x[p] = pt_y[p] = pt_z[p] = 0.0;
+        ++p;
+      }
+    }
+    wall_candidates(i, !walls_changed);
+    x0[i] = x[i];
+    z0[i] = z[i];
+  }
+}
+
+void Simulation::Impl::wall_candidates(std::size_t i, bool keep_history) {
+  std::int8_t old_seg[kWallSlots];
+  double old_xi[kWallSlots * 3];
+  std::copy_n(&wall_seg[i * kWallSlots], kWallSlots, old_seg);
+  std::copy_n(&wall_xi[i * kWallSlots * 3], kWallSlots * 3, old_xi);
+  const double reach = c.radius_cm + skin_cm;
+  int slot = 0;
+  for (std::size_t s = 0; s < walls.size(); ++s) {
+    const WallSegment& w = walls[s];
+    const double ex = w.bx_cm - w.ax_cm, ez = w.bz_cm - w.az_cm;
+    double t = ((x[i] - w.ax_cm) * ex + (z[i] - w.az_cm) * ez) / (ex * ex + ez * ez);
+    t = std::clamp(t, 0.0, 1.0);
+    const double dx = x[i] - (w.ax_cm + t * ex), dz = z[i] - (w.az_cm + t * ez);
+    if (dx * dx + dz * dz >= reach * reach) continue;
+    if (slot == kWallSlots) {
+      throw SimulationError("a bead is near more than three walls at once; the silo is too small");
+    }
+    double* xi = &wall_xi[(i * kWallSlots + static_cast<std::size_t>(slot)) * 3];
+    xi[0] = xi[1] = xi[2] = 0.0;
+    for (int k = 0; keep_history && k < kWallSlots; ++k) {
+      if (old_seg[k] == static_cast<std::int8_t>(s)) std::copy_n(&old_xi[k * 3], 3, xi);
+    }
+    wall_seg[i * kWallSlots + static_cast<std::size_t>(slot)] = static_cast<std::int8_t>(s);
+    ++slot;
+  }
+  for (int k = slot; k < kWallSlots; ++k) {
+    wall_seg[i * kWallSlots + static_cast<std::size_t>(k)] = -1;
+    std::fill_n(&wall_xi[(i * kWallSlots + static_cast<std::size_t>(k)) * 3], 3, 0.0);
+  }
+}
+
+void Simulation::Impl::rebuild_reverse() {
+  rev_offset.assign(n + 1, 0);
+  const std::size_t np = partner.size();
+  for (std::size_t p = 0; p < np; ++p) ++rev_offset[partner[p] + 1];
+  for (std::size_t i = 0; i < n; ++i) rev_offset[i + 1] += rev_offset[i];
+  rev_pair.resize(np);
+  std::vector<std::uint32_t> fill(rev_offset.begin(), rev_offset.end() - 1);
+  for (std::size_t p = 0; p < np; ++p) rev_pair[fill[partner[p]]++] = static_cast<std::uint32_t>(p);
+}
+
+// --- the public face -------------------------------------------------------------------------
+
+Simulation::Simulation(const SimulationConfig& config, const std::vector<BeadState>& beads,
+                       int threads)
+    : impl_(std::make_unique<Impl>(config, threads)) {
+  const auto errors = validate(config);
+  if (!errors.empty()) throw std::invalid_argument(errors.front().message());
+  impl_->setup(beads);
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::set_orifice_open(bool open) {
+  if (open == impl_->open) return;
+  impl_->open = open;
+  if (open) {
+    // Reinjected beads keep the fill at the height it had when the flow began.
+    double top = 0.0;
+    for (std::size_t i = 0; i < impl_->n; ++i) top = std::max(top, impl_->z[i]);
+    impl_->insertion_z = top + impl_->c.diameter_cm;
+  }
+  impl_->walls = build_walls(impl_->config.silo, open, impl_->walls_top);
+  impl_->walls_changed = true;
+  impl_->rebuild_needed = true;
+}
+
+bool Simulation::orifice_open() const { return impl_->open; }
+
+void Simulation::advance(std::int64_t steps) {
+  Impl& s = *impl_;
+  if (steps <= 0) return;
+  for (auto& ts : s.scratch) ts.finished.clear();
+  s.team.run([&](int tid) { s.body(tid, steps); });
+  s.step += s.steps_done;
+  s.time = static_cast<double>(s.step) * s.dt;
+  s.last_max_overlap = 0.0;
+  std::vector<FinishedCrossing> done;
+  for (auto& ts : s.scratch) {
+    s.last_max_overlap = std::max(s.last_max_overlap, ts.max_overlap);
+    done.insert(done.end(), ts.finished.begin(), ts.finished.end());
+  }
+  std::sort(done.begin(), done.end(), [](const FinishedCrossing& a, const FinishedCrossing& b) {
+    return a.step != b.step ? a.step < b.step : a.sequence < b.sequence;
+  });
+  for (const auto& f : done) s.crossings.push_back(f.crossing);
+  for (const auto& ts : s.scratch) {
+    if (ts.bad_index != kNone) s.fail_bad_bead(ts.bad_index);
+  }
+  const double bound = s.config.numerics.max_overlap_over_d * s.c.diameter_cm;
+  if (s.last_max_overlap > bound) {
+    std::ostringstream m;
+    m << "numerical failure at t = " << s.time << " s (step " << s.step << "): an overlap of "
+      << s.last_max_overlap / s.c.diameter_cm << " d exceeds the bound of "
+      << s.config.numerics.max_overlap_over_d << " d; try a smaller time step";
+    throw SimulationError(m.str());
+  }
+}
+
+std::int64_t Simulation::step_count() const { return impl_->step; }
+double Simulation::time_s() const { return impl_->time; }
+double Simulation::time_step_s() const { return impl_->dt; }
+std::size_t Simulation::bead_count() const { return impl_->n; }
+int Simulation::threads() const { return impl_->team.size(); }
+
+std::vector<ExitCrossing> Simulation::take_crossings() {
+  std::vector<ExitCrossing> out;
+  out.swap(impl_->crossings);
+  std::stable_sort(out.begin(), out.end(), [](const ExitCrossing& a, const ExitCrossing& b) {
+    return a.time_s < b.time_s;
+  });
+  return out;
+}
+
+double Simulation::kinetic_energy_erg() const {
+  const Impl& s = *impl_;
+  double e = 0.0;
+  for (std::size_t i = 0; i < s.n; ++i) {
+    e += 0.5 * s.c.mass_g * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]);
+    e += 0.5 * s.c.inertia_g_cm2 * (s.wx[i] * s.wx[i] + s.wy[i] * s.wy[i] + s.wz[i] * s.wz[i]);
+  }
+  return e;
+}
+
+double Simulation::max_overlap_over_d() const {
+  return impl_->last_max_overlap / impl_->c.diameter_cm;
+}
+std::int64_t Simulation::neighbour_rebuilds() const { return impl_->rebuilds; }
+std::int64_t Simulation::beads_removed() const { return impl_->removed; }
+std::int64_t Simulation::beads_reinjected() const { return impl_->reinjected; }
+
+std::array<double, 3> Simulation::wall_force_dyn(WallKind kind) const {
+  Vec3 sum{};
+  for (const auto& ts : impl_->scratch) sum = sum + ts.wall_force[static_cast<std::size_t>(kind)];
+  return {sum.x, sum.y, sum.z};
+}
+
+std::array<double, 3> Simulation::plate_force_dyn() const {
+  Vec3 sum{};
+  for (const auto& ts : impl_->scratch) sum = sum + ts.wall_force[kWallKindCount];
+  return {sum.x, sum.y, sum.z};
+}
+
+std::vector<BeadState> Simulation::beads() const {
+  const Impl& s = *impl_;
+  std::vector<BeadState> out(s.n);
+  for (std::size_t i = 0; i < s.n; ++i) {
+    out[i] = {s.id[i], s.x[i],  s.y[i],  s.z[i],  s.vx[i],
+              s.vy[i], s.vz[i], s.wx[i], s.wy[i], s.wz[i]};
+  }
+  std::sort(out.begin(), out.end(),
+            [](const BeadState& a, const BeadState& b) { return a.id < b.id; });
+  return out;
+}
+
+const ContactConstants& Simulation::constants() const { return impl_->c; }
+const SimulationConfig& Simulation::config() const { return impl_->config; }
+const std::vector<WallSegment>& Simulation::walls() const { return impl_->walls; }
+
+std::size_t Simulation::memory_bytes() const {
+  const Impl& s = *impl_;
+  std::size_t bytes = 0;
+  auto add = [&](const auto& v) { bytes += v.capacity() * sizeof(v[0]); };
+  for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) add(*f);
+  add(s.id), add(s.crossed), add(s.wall_seg), add(s.wall_xi), add(s.plate_xi);
+  add(s.pair_offset), add(s.partner), add(s.rev_offset), add(s.rev_pair);
+  for (auto* v : {&s.xi_x, &s.xi_y, &s.xi_z, &s.pf_x, &s.pf_y, &s.pf_z, &s.pt_x, &s.pt_y, &s.pt_z})
+    add(*v);
+  add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);
+  add(s.hist_offset), add(s.hist_partner), add(s.hist_xi), add(s.tmp_d);
+  return bytes;
+}
+
+}  // namespace siloflow::dem

@@ -1,0 +1,66 @@
+// The run protocol of model.md, end to end: fill, settle with the orifice closed, open, discharge
+// while the probes measure. One function, used by the embedded run, the worker and the bench.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "worker/dem/bead_state.h"
+#include "worker/measure/flow_rate_probe.h"
+#include "worker/run/discharge_spec.h"
+
+namespace siloflow::run {
+
+enum class Phase { kSettling, kDischarging };
+enum class SettleEnd { kEnergyThreshold, kTimeLimit };
+enum class DischargeEnd { kMeasured, kEmptied, kClogged, kTimeLimit, kCancelled };
+
+const char* to_string(SettleEnd e);
+const char* to_string(DischargeEnd e);
+
+struct Progress {
+  Phase phase;
+  double phase_time_s;          // time since the phase began (t = 0 at the opening)
+  double phase_time_limit_s;    // the phase's time limit, for a progress bar
+  std::int64_t beads_above_exit;
+  double kinetic_energy_per_bead_erg;
+  int blocks_measured;
+  int blocks_wanted;
+  double current_rate_beads_per_s;  // 0 until the first block
+  std::int64_t steps;
+};
+
+// Told what happens as it happens. Called from the thread that runs the discharge.
+class DischargeObserver {
+ public:
+  virtual ~DischargeObserver() = default;
+  virtual void on_progress(const Progress&) {}
+  virtual void on_block(const measure::FlowRateBlock&) {}
+  virtual void on_crossings(const std::vector<dem::ExitCrossing>&) {}
+  virtual bool cancel_requested() { return false; }
+};
+
+struct DischargeResult {
+  SettleEnd settle_end;
+  double settle_time_s;
+  double settle_kinetic_energy_per_bead_erg;
+  DischargeEnd end;
+  double discharge_time_s;      // simulated time from the opening to the end
+  double clog_time_s = -1.0;    // time of the last crossing before the clog, when clogged
+  measure::FlowRateResult flow;
+  std::int64_t beads_initial;
+  std::int64_t beads_above_exit;  // at the end
+  std::int64_t crossings;
+  std::int64_t beads_reinjected;
+  std::int64_t steps;           // settling and discharge
+  double time_step_s;
+  double wall_time_s;
+  int threads;
+};
+
+// Throws std::invalid_argument for an invalid spec and dem::SimulationError if the run fails.
+DischargeResult run_discharge(const DischargeSpec& spec, int threads,
+                              DischargeObserver* observer = nullptr);
+
+}  // namespace siloflow::run
