@@ -10,7 +10,9 @@ namespace siloflow::cli {
 ProgressDisplay::ProgressDisplay(std::FILE* out, bool enabled)
     : out_(out), enabled_(enabled), terminal_(isatty(fileno(out)) != 0) {}
 
-ProgressDisplay::~ProgressDisplay() { finish(); }
+ProgressDisplay::~ProgressDisplay() {
+  finish();
+}
 
 void ProgressDisplay::finish() {
   if (line_open_) std::fputc('\n', out_);

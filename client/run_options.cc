@@ -123,12 +123,14 @@ run::DischargeSpec RunOptions::resolve() const {
   if (!removal_depth.empty()) {
     n.removal_depth_over_d = parse_length(removal_depth, "--removal-depth").diameters(d);
   }
-  if (!max_overlap.empty()) n.max_overlap_over_d = parse_length(max_overlap, "--max-overlap").diameters(d);
+  if (!max_overlap.empty())
+    n.max_overlap_over_d = parse_length(max_overlap, "--max-overlap").diameters(d);
   n.reinject = reinject;
   spec.simulation.seed = seed;
   spec.fill.seed = seed;
   spec.fill.bead_count = beads;
-  if (!fill_height.empty()) spec.fill.fill_height_cm = parse_length(fill_height, "--fill-height").cm(d);
+  if (!fill_height.empty())
+    spec.fill.fill_height_cm = parse_length(fill_height, "--fill-height").cm(d);
   num(settle_energy, "--settle-energy", spec.settle.kinetic_energy_per_bead_erg);
   if (!settle_time.empty()) spec.settle.max_time_s = parse_time_s(settle_time, "--settle-time");
   if (!max_time.empty()) spec.limits.max_time_s = parse_time_s(max_time, "--max-time");

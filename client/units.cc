@@ -53,7 +53,8 @@ double parse_number(std::string_view text, std::string_view option) {
 }
 
 Length parse_length(std::string_view text, std::string_view option) {
-  constexpr std::string_view expected = "a length such as 1cm, 10mm, 0.01m or 1.10d (bead diameters)";
+  constexpr std::string_view expected =
+      "a length such as 1cm, 10mm, 0.01m or 1.10d (bead diameters)";
   const Split s = split_number(text, option, expected);
   if (s.unit == "d") return {s.number, true};
   static constexpr std::pair<std::string_view, double> units[] = {

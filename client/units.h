@@ -23,9 +23,9 @@ struct Length {
 };
 
 // Each throws UsageError naming `option`, what it expected and what it got.
-double parse_number(std::string_view text, std::string_view option);  // finite, no unit
-Length parse_length(std::string_view text, std::string_view option);  // cm, mm, m, um, d
-double parse_time_s(std::string_view text, std::string_view option);  // s, ms, us
+double parse_number(std::string_view text, std::string_view option);     // finite, no unit
+Length parse_length(std::string_view text, std::string_view option);     // cm, mm, m, um, d
+double parse_time_s(std::string_view text, std::string_view option);     // s, ms, us
 double parse_angle_deg(std::string_view text, std::string_view option);  // deg
 
 }  // namespace siloflow::cli

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Fast unit tests: contact law, geometry, probes, units, the CLI's errors. Also run under ASan/UBSan.
+add_executable(unit_tests
+  unit/collision_test.cc
+  unit/incline_test.cc
+  unit/plate_and_edge_test.cc
+  unit/determinism_test.cc
+  unit/flow_rate_probe_test.cc
+  unit/units_test.cc
+  unit/cli_errors_test.cc
+)
+target_link_libraries(unit_tests PRIVATE siloflow_cli_core GTest::gtest_main)
+target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>")
+add_dependencies(unit_tests siloflow)
+siloflow_warnings(unit_tests)
+gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+# Physics validation: real packings and discharges, minutes of CPU. Labelled so the sanitizer build
+# can leave them out.
+add_executable(physics_tests
+  physics/packing_test.cc
+  physics/discharge_test.cc
+)
+target_link_libraries(physics_tests PRIVATE siloflow_run GTest::gtest_main)
+siloflow_warnings(physics_tests)
+gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics TIMEOUT 900)

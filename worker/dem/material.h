@@ -17,20 +17,21 @@ struct BeadMaterial {
   double plate_friction = 0.23;                   // μ_w: front and back plates
 };
 
-// What the kernels use, derived once. The dashpots are absolute (g/s) and the same for every contact,
-// so a bead–wall collision (effective mass m instead of m/2) is a little more elastic (≈ 0.928).
+// What the kernels use, derived once. The dashpots are absolute (g/s) and the same for every
+// contact, so a bead–wall collision (effective mass m instead of m/2) is a little more elastic (≈
+// 0.928).
 struct ContactConstants {
   double diameter_cm;
   double radius_cm;
   double mass_g;
-  double inertia_g_cm2;    // I = m d² / 10
-  double kn_g_s2;          // k_n
-  double kt_g_s2;          // k_s
-  double gamma_n_g_s;      // normal dashpot
-  double gamma_t_g_s;      // tangential dashpot
-  double friction;         // μ
-  double plate_friction;   // μ_w
-  double collision_time_s; // t_c of a bead–bead collision
+  double inertia_g_cm2;     // I = m d² / 10
+  double kn_g_s2;           // k_n
+  double kt_g_s2;           // k_s
+  double gamma_n_g_s;       // normal dashpot
+  double gamma_t_g_s;       // tangential dashpot
+  double friction;          // μ
+  double plate_friction;    // μ_w
+  double collision_time_s;  // t_c of a bead–bead collision
 };
 
 ContactConstants derive_contact_constants(const BeadMaterial& material);

@@ -98,8 +98,8 @@ struct Simulation::Impl {
   double grid_x0 = 0, grid_z0 = 0, grid_inv = 0;
 
   std::vector<std::vector<double>*> per_bead_doubles() {
-    return {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &vpx, &vpy, &vpz,
-            &wpx, &wpy, &wpz, &fx, &fy, &fz, &tx, &ty, &tz, &x0, &z0};
+    return {&x,   &y,   &z,   &vx, &vy, &vz, &wx, &wy, &wz, &vpx, &vpy, &vpz,
+            &wpx, &wpy, &wpz, &fx, &fy, &fz, &tx, &ty, &tz, &x0,  &z0};
   }
 
   std::size_t begin(int t) const { return ThreadTeam::begin(n, t, team.size()); }
@@ -111,11 +111,11 @@ struct Simulation::Impl {
   void compute_forces(int tid);
   void finish_step(int tid);
   void rebuild(int tid);
-  void rebuild_sort();        // serial: remove/reinject, cell sort, old → new map
-  void rebuild_history();     // serial: the old list's springs by new index; beads reordered
+  void rebuild_sort();     // serial: remove/reinject, cell sort, old → new map
+  void rebuild_history();  // serial: the old list's springs by new index; beads reordered
   void rebuild_count(int tid);
   void rebuild_fill(int tid);
-  void rebuild_reverse();     // serial
+  void rebuild_reverse();  // serial
   void reinject_bead(std::uint32_t i);
   void wall_candidates(std::size_t i, bool keep_history);
   [[noreturn]] void fail_bad_bead(std::uint32_t index) const;
@@ -227,6 +227,9 @@ void Simulation::Impl::compute_forces(int tid) {
     const Vec3 ri{x[i], y[i], z[i]};
     const Vec3 vi{vpx[i], vpy[i], vpz[i]};
     const Vec3 wi{wpx[i], wpy[i], wpz[i]};
+    // The bead sums its own pairs here, then its walls and plates, then (finish_step) the pairs it
+    // is the partner of: always the same order, whatever the thread count.
+    Vec3 force{}, torque{};
     for (std::uint32_t p = pair_offset[i], pe = pair_offset[i + 1]; p < pe; ++p) {
       const std::uint32_t j = partner[p];
       const Vec3 dr{ri.x - x[j], ri.y - y[j], ri.z - z[j]};
@@ -249,10 +252,10 @@ void Simulation::Impl::compute_forces(int tid) {
       xi_x[p] = s.x, xi_y[p] = s.y, xi_z[p] = s.z;
       pf_x[p] = f.force.x, pf_y[p] = f.force.y, pf_z[p] = f.force.z;
       pt_x[p] = t.x, pt_y[p] = t.y, pt_z[p] = t.z;
+      force = force + f.force;
+      torque = torque + t;
     }
 
-    // Walls and plates: the bead sums these itself, first, in a fixed order.
-    Vec3 force{}, torque{};
     auto wall_contact = [&](Vec3 nrm, double overlap, double* xi, double friction, Vec3& load) {
       max_overlap = std::max(max_overlap, overlap);
       const Vec3 v = vi - rad * cross(wi, nrm);
@@ -315,10 +318,6 @@ void Simulation::Impl::finish_step(int tid) {
   const std::size_t b = begin(tid), e = end(tid);
   for (std::size_t i = b; i < e; ++i) {
     double f0 = fx[i], f1 = fy[i], f2 = fz[i], t0 = tx[i], t1 = ty[i], t2 = tz[i];
-    for (std::uint32_t p = pair_offset[i], pe = pair_offset[i + 1]; p < pe; ++p) {
-      f0 += pf_x[p], f1 += pf_y[p], f2 += pf_z[p];
-      t0 += pt_x[p], t1 += pt_y[p], t2 += pt_z[p];
-    }
     // Newton's third law; the torques of equal spheres on each other are equal.
     for (std::uint32_t q = rev_offset[i], qe = rev_offset[i + 1]; q < qe; ++q) {
       const std::uint32_t p = rev_pair[q];
@@ -687,7 +686,9 @@ void Simulation::set_orifice_open(bool open) {
   impl_->rebuild_needed = true;
 }
 
-bool Simulation::orifice_open() const { return impl_->open; }
+bool Simulation::orifice_open() const {
+  return impl_->open;
+}
 
 void Simulation::advance(std::int64_t steps) {
   Impl& s = *impl_;
@@ -719,11 +720,21 @@ void Simulation::advance(std::int64_t steps) {
   }
 }
 
-std::int64_t Simulation::step_count() const { return impl_->step; }
-double Simulation::time_s() const { return impl_->time; }
-double Simulation::time_step_s() const { return impl_->dt; }
-std::size_t Simulation::bead_count() const { return impl_->n; }
-int Simulation::threads() const { return impl_->team.size(); }
+std::int64_t Simulation::step_count() const {
+  return impl_->step;
+}
+double Simulation::time_s() const {
+  return impl_->time;
+}
+double Simulation::time_step_s() const {
+  return impl_->dt;
+}
+std::size_t Simulation::bead_count() const {
+  return impl_->n;
+}
+int Simulation::threads() const {
+  return impl_->team.size();
+}
 
 std::vector<ExitCrossing> Simulation::take_crossings() {
   std::vector<ExitCrossing> out;
@@ -747,9 +758,18 @@ double Simulation::kinetic_energy_erg() const {
 double Simulation::max_overlap_over_d() const {
   return impl_->last_max_overlap / impl_->c.diameter_cm;
 }
-std::int64_t Simulation::neighbour_rebuilds() const { return impl_->rebuilds; }
-std::int64_t Simulation::beads_removed() const { return impl_->removed; }
-std::int64_t Simulation::beads_reinjected() const { return impl_->reinjected; }
+std::int64_t Simulation::neighbour_rebuilds() const {
+  return impl_->rebuilds;
+}
+std::size_t Simulation::neighbour_pairs() const {
+  return impl_->partner.size();
+}
+std::int64_t Simulation::beads_removed() const {
+  return impl_->removed;
+}
+std::int64_t Simulation::beads_reinjected() const {
+  return impl_->reinjected;
+}
 
 std::array<double, 3> Simulation::wall_force_dyn(WallKind kind) const {
   Vec3 sum{};
@@ -775,9 +795,15 @@ std::vector<BeadState> Simulation::beads() const {
   return out;
 }
 
-const ContactConstants& Simulation::constants() const { return impl_->c; }
-const SimulationConfig& Simulation::config() const { return impl_->config; }
-const std::vector<WallSegment>& Simulation::walls() const { return impl_->walls; }
+const ContactConstants& Simulation::constants() const {
+  return impl_->c;
+}
+const SimulationConfig& Simulation::config() const {
+  return impl_->config;
+}
+const std::vector<WallSegment>& Simulation::walls() const {
+  return impl_->walls;
+}
 
 std::size_t Simulation::memory_bytes() const {
   const Impl& s = *impl_;

@@ -1,9 +1,9 @@
 // The DEM engine: beads between two plates in a silo of wall segments, advanced by velocity Verlet.
 //
 // Data layout: structure of arrays, beads re-sorted by cell at every neighbour-list rebuild. The
-// neighbour list is a half list (each pair once, owned by its lower index); a pair's force is written
-// to its slot, then every bead sums its own slots in a fixed order. So the result is bitwise the same
-// whatever the thread count, and each pair is evaluated once.
+// neighbour list is a half list (each pair once, owned by its lower index); a pair's force is
+// written to its slot, then every bead sums its own slots in a fixed order. So the result is
+// bitwise the same whatever the thread count, and each pair is evaluated once.
 #pragma once
 
 #include <array>
@@ -26,7 +26,6 @@ class SimulationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-
 class Simulation {
  public:
   Simulation(const SimulationConfig& config, const std::vector<BeadState>& beads, int threads);
@@ -34,7 +33,8 @@ class Simulation {
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
-  // Closing or opening the orifice swaps the bottom walls; contacts with the old walls are forgotten.
+  // Closing or opening the orifice swaps the bottom walls; contacts with the old walls are
+  // forgotten.
   void set_orifice_open(bool open);
   bool orifice_open() const;
 
@@ -54,6 +54,7 @@ class Simulation {
   double kinetic_energy_erg() const;
   double max_overlap_over_d() const;  // largest overlap seen in the last advance()
   std::int64_t neighbour_rebuilds() const;
+  std::size_t neighbour_pairs() const;    // pairs in the current half list
   std::int64_t beads_removed() const;     // fell below the removal depth and left
   std::int64_t beads_reinjected() const;  // fell below the removal depth and were put back on top
 

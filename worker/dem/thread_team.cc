@@ -10,6 +10,27 @@
 #endif
 
 namespace siloflow::dem {
+namespace {
+
+// A settled packing's velocities decay towards zero without bound and reach subnormal numbers,
+// where every operation costs ~100 cycles. Flushing them to zero changes nothing physical, and
+// every thread of the team does it, so results stay independent of the thread count.
+class FlushSubnormals {
+ public:
+#if defined(__SSE__)
+  FlushSubnormals() : saved_(_mm_getcsr()) {
+    _mm_setcsr(saved_ | 0x8040u);
+  }  // FTZ | DAZ
+  ~FlushSubnormals() {
+    _mm_setcsr(saved_);
+  }
+
+ private:
+  unsigned saved_;
+#endif
+};
+
+}  // namespace
 
 ThreadTeam::ThreadTeam(int threads) : size_(threads) {
   if (threads < 1) throw std::invalid_argument("thread count must be at least 1");
@@ -37,6 +58,7 @@ void ThreadTeam::worker_loop(int index) {
       body = body_;
     }
     try {
+      FlushSubnormals flush;
       (*body)(index);
     } catch (...) {
       std::lock_guard lock(mutex_);
@@ -58,6 +80,7 @@ void ThreadTeam::run(const std::function<void(int)>& body) {
   wake_.notify_all();
   std::exception_ptr own;
   try {
+    FlushSubnormals flush;
     body(0);
   } catch (...) {
     own = std::current_exception();

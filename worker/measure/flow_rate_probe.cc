@@ -8,8 +8,9 @@ namespace siloflow::measure {
 FlowRateProbe::FlowRateProbe(FlowRateSettings settings, double bead_mass_g)
     : settings_(settings), bead_mass_g_(bead_mass_g) {
   if (settings.beads_per_block < 1 || settings.skip_blocks < 0 || settings.blocks < 1) {
-    throw std::invalid_argument("flow-rate blocks need beads_per_block >= 1, skip_blocks >= 0, "
-                                "blocks >= 1");
+    throw std::invalid_argument(
+        "flow-rate blocks need beads_per_block >= 1, skip_blocks >= 0, "
+        "blocks >= 1");
   }
 }
 

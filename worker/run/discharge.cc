@@ -15,11 +15,16 @@ const char* to_string(SettleEnd e) {
 
 const char* to_string(DischargeEnd e) {
   switch (e) {
-    case DischargeEnd::kMeasured: return "measured";
-    case DischargeEnd::kEmptied: return "emptied";
-    case DischargeEnd::kClogged: return "clogged";
-    case DischargeEnd::kTimeLimit: return "time_limit";
-    case DischargeEnd::kCancelled: return "cancelled";
+    case DischargeEnd::kMeasured:
+      return "measured";
+    case DischargeEnd::kEmptied:
+      return "emptied";
+    case DischargeEnd::kClogged:
+      return "clogged";
+    case DischargeEnd::kTimeLimit:
+      return "time_limit";
+    case DischargeEnd::kCancelled:
+      return "cancelled";
   }
   return "unknown";
 }
@@ -100,13 +105,12 @@ DischargeResult run_discharge(const DischargeSpec& spec, int threads, DischargeO
       obs.on_crossings(shifted);
       for (const auto& block : probe.add(shifted)) obs.on_block(block);
     }
-    const std::int64_t above =
-        result.beads_initial + sim.beads_reinjected() - probe.crossings();
-    obs.on_progress({Phase::kDischarging, t, spec.limits.max_time_s, above,
-                     sim.kinetic_energy_erg() / static_cast<double>(std::max<std::size_t>(
-                                                    1, sim.bead_count())),
-                     static_cast<int>(probe.result().blocks.size()), spec.flow.blocks,
-                     probe.current_rate_beads_per_s().value_or(0.0), sim.step_count()});
+    const std::int64_t above = result.beads_initial + sim.beads_reinjected() - probe.crossings();
+    obs.on_progress(
+        {Phase::kDischarging, t, spec.limits.max_time_s, above,
+         sim.kinetic_energy_erg() / static_cast<double>(std::max<std::size_t>(1, sim.bead_count())),
+         static_cast<int>(probe.result().blocks.size()), spec.flow.blocks,
+         probe.current_rate_beads_per_s().value_or(0.0), sim.step_count()});
     result.beads_above_exit = above;
     if (probe.complete() && spec.limits.stop_when_measured) {
       result.end = DischargeEnd::kMeasured;

@@ -21,8 +21,8 @@ const char* to_string(DischargeEnd e);
 
 struct Progress {
   Phase phase;
-  double phase_time_s;          // time since the phase began (t = 0 at the opening)
-  double phase_time_limit_s;    // the phase's time limit, for a progress bar
+  double phase_time_s;        // time since the phase began (t = 0 at the opening)
+  double phase_time_limit_s;  // the phase's time limit, for a progress bar
   std::int64_t beads_above_exit;
   double kinetic_energy_per_bead_erg;
   int blocks_measured;
@@ -46,14 +46,14 @@ struct DischargeResult {
   double settle_time_s;
   double settle_kinetic_energy_per_bead_erg;
   DischargeEnd end;
-  double discharge_time_s;      // simulated time from the opening to the end
-  double clog_time_s = -1.0;    // time of the last crossing before the clog, when clogged
+  double discharge_time_s;    // simulated time from the opening to the end
+  double clog_time_s = -1.0;  // time of the last crossing before the clog, when clogged
   measure::FlowRateResult flow;
   std::int64_t beads_initial;
   std::int64_t beads_above_exit;  // at the end
   std::int64_t crossings;
   std::int64_t beads_reinjected;
-  std::int64_t steps;           // settling and discharge
+  std::int64_t steps;  // settling and discharge
   double time_step_s;
   double wall_time_s;
   int threads;

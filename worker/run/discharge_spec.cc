@@ -6,8 +6,8 @@
 namespace siloflow::run {
 namespace {
 
-void require_positive(std::vector<dem::ParameterError>& errors, const std::string& field,
-                      double v, const std::string& unit) {
+void require_positive(std::vector<dem::ParameterError>& errors, const std::string& field, double v,
+                      const std::string& unit) {
   if (!(v > 0.0) || !std::isfinite(v)) errors.push_back({field, "(0, inf) " + unit, v});
 }
 
@@ -19,8 +19,11 @@ std::vector<dem::ParameterError> validate(const DischargeSpec& spec) {
   if (fill.fill_height_cm > 0.0) {
     const double d = spec.simulation.material.diameter_cm;
     if (fill.fill_height_cm < 2.0 * d) {
-      errors.push_back({"fill_height_cm", "[" + std::to_string(2.0 * d) + ", inf) cm "
-                        "(at least two rows of beads over the orifice)", fill.fill_height_cm});
+      errors.push_back({"fill_height_cm",
+                        "[" + std::to_string(2.0 * d) +
+                            ", inf) cm "
+                            "(at least two rows of beads over the orifice)",
+                        fill.fill_height_cm});
     }
   } else if (errors.empty()) {
     const auto need = dem::beads_to_cover_orifice(spec.simulation, fill.spacing_over_d);

@@ -1,5 +1,6 @@
 // One discharge run as a user asks for it: the engine's parameters, the fill, the protocol's
-// criteria and the probes' settings. The same spec drives the embedded run, the worker and the bench.
+// criteria and the probes' settings. The same spec drives the embedded run, the worker and the
+// bench.
 #pragma once
 
 #include <string>
@@ -21,8 +22,8 @@ struct SettleCriteria {
 
 // Step 5: discharge until the flow rate is measured, the silo empties, it clogs, or time runs out.
 struct DischargeLimits {
-  double max_time_s = 30.0;   // simulated time after opening
-  double clog_time_s = 0.5;   // no crossing for this long while beads remain: clogged
+  double max_time_s = 30.0;  // simulated time after opening
+  double clog_time_s = 0.5;  // no crossing for this long while beads remain: clogged
   bool stop_when_measured = true;
 };
 

@@ -1,0 +1,127 @@
+// Engine speed on the peers' cases, measured as they measure LAMMPS and LIGGGHTS (peers/run.sh
+// timing): settle, open the orifice, run untimed steps, then time a run of steps of discharge.
+// Prints one line per case and thread count:
+//   case=standard threads=1 ns_per_particle_step=41.7 rss_bytes_per_bead=850
+// ns_per_particle_step = wall time / (steps × beads), not multiplied by the thread count.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "worker/dem/lattice_fill.h"
+#include "worker/dem/simulation.h"
+
+namespace {
+
+using namespace siloflow;
+
+struct Case {
+  std::string name;
+  double width_cm;
+  std::int64_t beads;
+  std::int64_t settle_steps;
+  std::int64_t warm_steps;
+  std::int64_t timed_steps;
+};
+
+long rss_bytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6) * 1024L;
+  }
+  return 0;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
+  return out;
+}
+
+void run_case(const Case& c, const std::vector<int>& thread_counts) {
+  dem::SimulationConfig config;
+  config.silo.width_cm = c.width_cm;
+  config.silo.orifice_radius_cm = 1.0;
+  dem::FillSpec fill;
+  fill.bead_count = c.beads;
+  fill.seed = 12345;
+  std::vector<dem::BeadState> settled;
+  {
+    dem::Simulation sim(config, dem::hexagonal_fill(config, fill), thread_counts.back());
+    sim.advance(c.settle_steps);
+    settled = sim.beads();
+    std::fprintf(stderr, "# %s: %zu beads settled for %lld steps, KE %.3g erg\n", c.name.c_str(),
+                 settled.size(), static_cast<long long>(c.settle_steps), sim.kinetic_energy_erg());
+  }
+  for (int threads : thread_counts) {
+    dem::Simulation sim(config, settled, threads);
+    sim.set_orifice_open(true);
+    sim.advance(c.warm_steps);
+    const std::int64_t rebuilds0 = sim.neighbour_rebuilds();
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.advance(c.timed_steps);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double beads = static_cast<double>(sim.bead_count());
+    std::printf("case=%s threads=%d ns_per_particle_step=%.1f rss_bytes_per_bead=%.0f\n",
+                c.name.c_str(), threads,
+                1e9 * seconds / (static_cast<double>(c.timed_steps) * beads),
+                static_cast<double>(rss_bytes()) / beads);
+    std::fprintf(
+        stderr,
+        "#   %d threads: %.3f s, %.3f ms/step, %lld rebuilds, %.2f pairs/bead, engine %.0f "
+        "B/bead\n",
+        threads, seconds, 1e3 * seconds / static_cast<double>(c.timed_steps),
+        static_cast<long long>(sim.neighbour_rebuilds() - rebuilds0),
+        static_cast<double>(sim.neighbour_pairs()) / beads,
+        static_cast<double>(sim.memory_bytes()) / beads);
+    std::fflush(stdout);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string cases = "standard,large,paper", threads = "1,2";
+  double scale = 1.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--cases=", 0) == 0) {
+      cases = a.substr(8);
+    } else if (a.rfind("--threads=", 0) == 0) {
+      threads = a.substr(10);
+    } else if (a.rfind("--scale=", 0) == 0) {
+      scale = std::atof(a.c_str() + 8);  // fraction of every step count, for a quick look
+    } else {
+      std::fprintf(stderr,
+                   "usage: bench_engine [--cases=standard,large,paper] [--threads=1,2] "
+                   "[--scale=1]\n");
+      return 2;
+    }
+  }
+  auto steps = [&](double n) { return static_cast<std::int64_t>(n * scale) + 1; };
+  // The peers' settling: 150000 steps for the standard bed, 30000 for the large one.
+  const std::vector<Case> all = {
+      {"standard", 10.0, 7979, steps(150000), steps(5000), steps(10000)},
+      {"large", 20.0, 35748, steps(30000), steps(2000), steps(5000)},
+      {"paper", 40.0, 120000, steps(20000), steps(2000), steps(5000)},
+  };
+  std::vector<int> thread_counts;
+  for (const auto& t : split(threads)) thread_counts.push_back(std::atoi(t.c_str()));
+  for (const auto& name : split(cases)) {
+    bool found = false;
+    for (const auto& c : all) {
+      if (c.name == name) run_case(c, thread_counts), found = true;
+    }
+    if (!found) {
+      std::fprintf(stderr, "unknown case '%s' (standard, large, paper)\n", name.c_str());
+      return 2;
+    }
+  }
+  return 0;
+}

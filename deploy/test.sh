@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs what the build needs, builds siloflow, and runs every test: the release build's unit and
+# physics tests, then the unit tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash deploy/install-deps.sh
+
+jobs=$(nproc 2>/dev/null || echo 2)
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j "$jobs"
+# Unit tests side by side; the physics tests one at a time (each uses two threads).
+ctest --test-dir build -L unit -j "$jobs" --output-on-failure
+ctest --test-dir build -L physics --output-on-failure
+
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSILOFLOW_SANITIZE=ON \
+  -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
+cmake --build build-asan -j "$jobs" --target unit_tests siloflow
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-asan -L unit -j "$jobs" --output-on-failure

@@ -1,0 +1,63 @@
+// Small real discharges: a steady flow rate, and its growth with the orifice.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "worker/run/discharge.h"
+
+namespace siloflow {
+namespace {
+
+run::DischargeSpec small_discharge(double radius_cm) {
+  run::DischargeSpec spec;
+  spec.simulation.silo.width_cm = 8.0;
+  spec.simulation.silo.orifice_radius_cm = radius_cm;
+  spec.simulation.numerics.reinject = true;  // a steady state with few beads
+  spec.simulation.seed = 11;
+  spec.fill.bead_count = 3000;  // a bed about 3.5 cm high, above 2R
+  spec.fill.seed = 11;
+  spec.flow.blocks = 16;  // 64 would take four times as long
+  return spec;
+}
+
+const run::DischargeResult& result_for(double radius_cm) {
+  static std::map<double, run::DischargeResult> cache;
+  auto it = cache.find(radius_cm);
+  if (it == cache.end())
+    it = cache.emplace(radius_cm, run::run_discharge(small_discharge(radius_cm), 2)).first;
+  return it->second;
+}
+
+TEST(SmallDischarge, ReachesASteadyFlowRate) {
+  const auto& r = result_for(0.75);
+  ASSERT_EQ(r.end, run::DischargeEnd::kMeasured);
+  ASSERT_EQ(r.flow.blocks.size(), 16u);
+  // The paper sees block-to-block scatter under 5 % in big silos; a bed of 3000 beads with
+  // 80-bead blocks is noisier, so 15 % (issue 2).
+  EXPECT_LT(r.flow.std_beads_per_s / r.flow.mean_beads_per_s, 0.15);
+  // Order of magnitude from 2-D Beverloo with C ≈ 0.8, k = 1.5 (peers/theory.py): ~4000 beads/s.
+  EXPECT_GT(r.flow.mean_beads_per_s, 2000.0);
+  EXPECT_LT(r.flow.mean_beads_per_s, 8000.0);
+}
+
+TEST(SmallDischarge, FlowRateGrowsWithTheOrificeAsAPowerNearThreeHalves) {
+  const double radii[] = {0.75, 1.0, 1.25};
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (double r : radii) {
+    const auto& res = result_for(r);
+    ASSERT_EQ(res.end, run::DischargeEnd::kMeasured) << "R = " << r;
+    const double lx = std::log(r), ly = std::log(res.flow.mean_beads_per_s);
+    sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
+  }
+  const double n = 3.0;
+  const double exponent = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  // Q ∝ (D − k d)^{3/2} seen as R^n: the (D − k d) term raises n above 1.5 at small D, plate
+  // friction lowers it a little in quasi-2D; issue 2 asks for 1.2 .. 1.9.
+  EXPECT_GT(exponent, 1.2);
+  EXPECT_LT(exponent, 1.9);
+  RecordProperty("exponent", std::to_string(exponent));
+}
+
+}  // namespace
+}  // namespace siloflow

@@ -1,0 +1,96 @@
+// `siloflow run` refuses bad input with exit status 2 and one line naming the option, the allowed
+// range and the value given, before any simulation starts.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+namespace {
+
+struct Outcome {
+  int status;
+  std::string output;
+};
+
+Outcome run_cli(const std::string& args) {
+  const std::string command = std::string(SILOFLOW_CLI_PATH) + " run --quiet " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 512> buffer{};
+  while (pipe && fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int raw = pipe ? pclose(pipe) : -1;
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, output};
+}
+
+struct BadInput {
+  const char* args;
+  const char* message;  // the whole line, but for the trailing newline
+};
+
+class RunRefuses : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(RunRefuses, WithOneLineAndStatusTwo) {
+  const auto& c = GetParam();
+  const Outcome o = run_cli(c.args);
+  EXPECT_EQ(o.status, 2) << o.output;
+  EXPECT_EQ(o.output, std::string(c.message) + "\n");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    InvalidInput, RunRefuses,
+    ::testing::Values(
+        BadInput{"--radius=-1cm",
+                 "siloflow run: --radius: orifice_radius_cm must be in (0, 20) cm (0 < R < W/2), "
+                 "got -1"},
+        BadInput{"--radius 0",
+                 "siloflow run: --radius: orifice_radius_cm must be in (0, 20) cm "
+                 "(0 < R < W/2), got 0"},
+        BadInput{"--width 4cm --radius 2cm",
+                 "siloflow run: --radius: orifice_radius_cm must be in (0, 2) cm (0 < R < W/2), "
+                 "got 2"},
+        BadInput{"--gap 0.9d",
+                 "siloflow run: --gap: gap_over_d must be in [1, 2) d (one layer: d "
+                 "<= gap < 2d), got 0.9"},
+        BadInput{"--gap 2d",
+                 "siloflow run: --gap: gap_over_d must be in [1, 2) d (one layer: d <= "
+                 "gap < 2d), got 2"},
+        BadInput{"--beta 90",
+                 "siloflow run: --beta: hopper_angle_deg must be in [0, 90) deg, got 90"},
+        BadInput{"--beta=-5",
+                 "siloflow run: --beta: hopper_angle_deg must be in [0, 90) deg, got -5"},
+        BadInput{"--wall-friction=-0.1",
+                 "siloflow run: --wall-friction: plate_friction must be in [0, inf), got -0.1"},
+        BadInput{"--friction=-1", "siloflow run: --friction: friction must be in [0, inf), got -1"},
+        BadInput{"--restitution 0",
+                 "siloflow run: --restitution: restitution must be in (0, 1], "
+                 "got 0"},
+        BadInput{"--restitution 1.2",
+                 "siloflow run: --restitution: restitution must be in (0, 1], "
+                 "got 1.2"},
+        BadInput{"--dt 2e-5",
+                 "siloflow run: --dt: time_step_s must be in (0, 1.00135e-05] s (dt "
+                 "<= t_c/10, t_c = 0.000100135 s), got 2e-05"},
+        BadInput{"--width 10cm --beads 50",
+                 "siloflow run: --beads: bead_count must be in [197, inf) (two full rows cover the "
+                 "orifice), got 50"},
+        BadInput{"--radius nan",
+                 "siloflow run: --radius: 'nan' is not a length such as 1cm, 10mm, "
+                 "0.01m or 1.10d (bead diameters)"},
+        BadInput{"--width 1O0mm",
+                 "siloflow run: --width: unknown unit 'O0mm' in '1O0mm' (expected "
+                 "a length such as 1cm, 10mm, 0.01m or 1.10d (bead diameters))"},
+        BadInput{"--radius 1furlong",
+                 "siloflow run: --radius: unknown unit 'furlong' in '1furlong' (expected a length "
+                 "such as 1cm, 10mm, 0.01m or 1.10d (bead diameters))"},
+        BadInput{"--wall-friction abc", "siloflow run: --wall-friction: 'abc' is not a number"}));
+
+TEST(RunCli, UnknownOptionIsAUsageError) {
+  const Outcome o = run_cli("--radus 1cm");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.output.find("--radus"), std::string::npos) << o.output;
+}
+
+}  // namespace
