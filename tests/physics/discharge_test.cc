@@ -59,5 +59,22 @@ TEST(SmallDischarge, FlowRateGrowsWithTheOrificeAsAPowerNearThreeHalves) {
   RecordProperty("exponent", std::to_string(exponent));
 }
 
+TEST(SmallDischarge, ANarrowOrificeClogsAndTheRunEndsInsteadOfHanging) {
+  // D = 2.4 d: in 2-D such an orifice arches within a few dozen beads.
+  run::DischargeSpec spec;
+  spec.simulation.silo.width_cm = 3.0;
+  spec.simulation.silo.orifice_radius_cm = 0.12;
+  spec.fill.bead_count = 600;
+  spec.limits.clog_time_s = 0.1;
+  spec.limits.max_time_s = 10.0;
+  const auto r = run::run_discharge(spec, 2);
+  EXPECT_EQ(r.end, run::DischargeEnd::kClogged);
+  EXPECT_FALSE(r.flow.complete);
+  // The run stops one clog time after the last crossing.
+  EXPECT_GE(r.clog_time_s, 0.0);
+  EXPECT_NEAR(r.discharge_time_s - r.clog_time_s, 0.1, 0.005);
+  EXPECT_GT(r.beads_above_exit, 500);
+}
+
 }  // namespace
 }  // namespace siloflow

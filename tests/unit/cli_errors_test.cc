@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <ostream>
 #include <string>
 
 namespace {
@@ -28,6 +29,7 @@ Outcome run_cli(const std::string& args) {
 struct BadInput {
   const char* args;
   const char* message;  // the whole line, but for the trailing newline
+  friend void PrintTo(const BadInput& b, std::ostream* os) { *os << "'" << b.args << "'"; }
 };
 
 class RunRefuses : public ::testing::TestWithParam<BadInput> {};

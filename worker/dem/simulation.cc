@@ -90,7 +90,9 @@ struct Simulation::Impl {
   std::vector<std::uint32_t> order, old_to_new, cell_of, cell_start, counts;
   std::vector<std::uint32_t> hist_offset, hist_partner;
   std::vector<double> hist_xi;
-  std::vector<double> tmp_d;
+  // One spare buffer per stride: permuting swaps buffers, and a shared spare would hand the
+  // largest capacity to every array in turn.
+  std::vector<double> tmp_d1, tmp_d6, tmp_d9;
   std::vector<std::int64_t> tmp_i64;
   std::vector<std::uint8_t> tmp_u8;
   std::vector<std::int8_t> tmp_i8;
@@ -553,12 +555,12 @@ void Simulation::Impl::rebuild_history() {
     }
     v.swap(tmp);
   };
-  for (auto* f : per_bead_doubles()) permute(*f, 1, tmp_d);
+  for (auto* f : per_bead_doubles()) permute(*f, 1, tmp_d1);
   permute(id, 1, tmp_i64);
   permute(crossed, 1, tmp_u8);
   permute(wall_seg, kWallSlots, tmp_i8);
-  permute(wall_xi, kWallSlots * 3, tmp_d);
-  permute(plate_xi, 6, tmp_d);
+  permute(wall_xi, kWallSlots * 3, tmp_d9);
+  permute(plate_xi, 6, tmp_d6);
   n = n_new;
 }
 
@@ -815,7 +817,8 @@ std::size_t Simulation::memory_bytes() const {
   for (auto* v : {&s.xi_x, &s.xi_y, &s.xi_z, &s.pf_x, &s.pf_y, &s.pf_z, &s.pt_x, &s.pt_y, &s.pt_z})
     add(*v);
   add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);
-  add(s.hist_offset), add(s.hist_partner), add(s.hist_xi), add(s.tmp_d);
+  add(s.hist_offset), add(s.hist_partner), add(s.hist_xi);
+  add(s.tmp_d1), add(s.tmp_d6), add(s.tmp_d9);
   return bytes;
 }
 
