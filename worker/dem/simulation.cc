@@ -1,6 +1,7 @@
 #include "worker/dem/simulation.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -64,6 +65,7 @@ struct Simulation::Impl {
   std::int64_t rebuilds = 0, removed = 0, reinjected = 0;
   double last_max_overlap = 0.0;
   double insertion_z = 0.0;  // where reinjected beads come back
+  std::atomic<bool> wall_overflow{false};
   std::vector<ThreadScratch> scratch;
   std::vector<PendingCrossing> pending;  // this step's, all threads, in bead order
   std::vector<ExitCrossing> crossings;   // not yet taken
@@ -636,7 +638,9 @@ void Simulation::Impl::wall_candidates(std::size_t i, bool keep_history) {
     const double dx = x[i] - (w.ax_cm + t * ex), dz = z[i] - (w.az_cm + t * ez);
     if (dx * dx + dz * dz >= reach * reach) continue;
     if (slot == kWallSlots) {
-      throw SimulationError("a bead is near more than three walls at once; the silo is too small");
+      // Never throw inside the team (the others would wait at the next barrier): flag it.
+      wall_overflow.store(true, std::memory_order_relaxed);
+      break;
     }
     double* xi = &wall_xi[(i * kWallSlots + static_cast<std::size_t>(slot)) * 3];
     xi[0] = xi[1] = xi[2] = 0.0;
@@ -711,6 +715,9 @@ void Simulation::advance(std::int64_t steps) {
   for (const auto& f : done) s.crossings.push_back(f.crossing);
   for (const auto& ts : s.scratch) {
     if (ts.bad_index != kNone) s.fail_bad_bead(ts.bad_index);
+  }
+  if (s.wall_overflow.load()) {
+    throw SimulationError("a bead is near more than three walls at once; the silo is too small");
   }
   const double bound = s.config.numerics.max_overlap_over_d * s.c.diameter_cm;
   if (s.last_max_overlap > bound) {

@@ -55,7 +55,8 @@ std::vector<ParameterError> validate(const SimulationConfig& c) {
   k.range("tangential_stiffness_ratio", m.tangential_stiffness_ratio, 0.0, true, kInf, true, "");
   k.range("damping_ratio", m.damping_ratio, 0.0, true, kInf, true, "");
   const SiloGeometry& s = c.silo;
-  k.range("width_cm", s.width_cm, 0.0, true, kInf, true, "cm");
+  k.range("width_cm", s.width_cm, 4.0 * m.diameter_cm, false, kInf, true, "cm",
+          "room for beads beside the orifice: W >= 4d");
   if (k.errors.empty() || std::isfinite(s.width_cm)) {
     k.range("orifice_radius_cm", s.orifice_radius_cm, 0.0, true, 0.5 * s.width_cm, true, "cm",
             "0 < R < W/2");
