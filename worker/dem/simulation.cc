@@ -117,6 +117,8 @@ struct Simulation::Impl {
   void rebuild(int tid);
   void rebuild_sort();     // serial: remove/reinject, cell sort, old → new map
   void rebuild_history();  // serial: the old list's springs by new index; beads reordered
+  template <typename Visit>
+  void for_each_half_neighbour(std::size_t i, Visit visit) const;
   void rebuild_count(int tid);
   void rebuild_fill(int tid);
   void rebuild_reverse();  // serial
@@ -566,25 +568,31 @@ void Simulation::Impl::rebuild_history() {
   n = n_new;
 }
 
+// Calls visit(j) for every later bead j within the cutoff of bead i: the own cell (later beads
+// only) and the four cells after it in sort order, so each pair is seen once.
+template <typename Visit>
+void Simulation::Impl::for_each_half_neighbour(std::size_t i, Visit visit) const {
+  const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
+  const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
+  const int dcx[5] = {0, 1, -1, 0, 1}, dcz[5] = {0, 0, 1, 1, 1};
+  for (int k = 0; k < 5; ++k) {
+    const int ax = cx + dcx[k], az = cz + dcz[k];
+    if (ax < 0 || ax >= grid_nx || az >= grid_nz) continue;
+    const std::size_t cell = static_cast<std::size_t>(az) * static_cast<std::size_t>(grid_nx) +
+                             static_cast<std::size_t>(ax);
+    const std::uint32_t first = k == 0 ? static_cast<std::uint32_t>(i + 1) : 0u;
+    for (std::uint32_t j = std::max(cell_start[cell], first); j < cell_start[cell + 1]; ++j) {
+      const double dx = x[i] - x[j], dz = z[i] - z[j];
+      if (dx * dx + dz * dz < cutoff2) visit(j);
+    }
+  }
+}
+
 void Simulation::Impl::rebuild_count(int tid) {
   const std::size_t e = end(tid);
   for (std::size_t i = begin(tid); i < e; ++i) {
     std::uint32_t count = 0;
-    const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
-    const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
-    // The own cell (later beads only) and the four cells after it in sort order.
-    const int dcx[5] = {0, 1, -1, 0, 1}, dcz[5] = {0, 0, 1, 1, 1};
-    for (int k = 0; k < 5; ++k) {
-      const int ax = cx + dcx[k], az = cz + dcz[k];
-      if (ax < 0 || ax >= grid_nx || az >= grid_nz) continue;
-      const std::size_t cell = static_cast<std::size_t>(az) * static_cast<std::size_t>(grid_nx) +
-                               static_cast<std::size_t>(ax);
-      for (std::uint32_t j = std::max<std::uint32_t>(cell_start[cell], k == 0 ? i + 1 : 0);
-           j < cell_start[cell + 1]; ++j) {
-        const double dx = x[i] - x[j], dz = z[i] - z[j];
-        if (dx * dx + dz * dz < cutoff2) ++count;
-      }
-    }
+    for_each_half_neighbour(i, [&](std::uint32_t) { ++count; });
     counts[i] = count;
   }
 }
@@ -593,30 +601,18 @@ void Simulation::Impl::rebuild_fill(int tid) {
   const std::size_t e = end(tid);
   for (std::size_t i = begin(tid); i < e; ++i) {
     std::uint32_t p = pair_offset[i];
-    const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
-    const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
-    const int dcx[5] = {0, 1, -1, 0, 1}, dcz[5] = {0, 0, 1, 1, 1};
-    for (int k = 0; k < 5; ++k) {
-      const int ax = cx + dcx[k], az = cz + dcz[k];
-      if (ax < 0 || ax >= grid_nx || az >= grid_nz) continue;
-      const std::size_t cell = static_cast<std::size_t>(az) * static_cast<std::size_t>(grid_nx) +
-                               static_cast<std::size_t>(ax);
-      for (std::uint32_t j = std::max<std::uint32_t>(cell_start[cell], k == 0 ? i + 1 : 0);
-           j < cell_start[cell + 1]; ++j) {
-        const double dx = x[i] - x[j], dz = z[i] - z[j];
-        if (dx * dx + dz * dz >= cutoff2) continue;
-        partner[p] = j;
-        xi_x[p] = xi_y[p] = xi_z[p] = 0.0;
-        for (std::uint32_t h = hist_offset[i]; h < hist_offset[i + 1]; ++h) {
-          if (hist_partner[h] == j) {
-            xi_x[p] = hist_xi[3 * h], xi_y[p] = hist_xi[3 * h + 1], xi_z[p] = hist_xi[3 * h + 2];
-            break;
-          }
+    for_each_half_neighbour(i, [&](std::uint32_t j) {
+      partner[p] = j;
+      xi_x[p] = xi_y[p] = xi_z[p] = 0.0;
+      for (std::uint32_t h = hist_offset[i]; h < hist_offset[i + 1]; ++h) {
+        if (hist_partner[h] == j) {
+          xi_x[p] = hist_xi[3 * h], xi_y[p] = hist_xi[3 * h + 1], xi_z[p] = hist_xi[3 * h + 2];
+          break;
         }
-        pf_x[p] = pf_y[p] = pf_z[p] = pt_x[p] = pt_y[p] = pt_z[p] = 0.0;
-        ++p;
       }
-    }
+      pf_x[p] = pf_y[p] = pf_z[p] = pt_x[p] = pt_y[p] = pt_z[p] = 0.0;
+      ++p;
+    });
     wall_candidates(i, !walls_changed);
     x0[i] = x[i];
     z0[i] = z[i];
