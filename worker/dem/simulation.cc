@@ -27,6 +27,20 @@ struct PendingCrossing {
   double t0_s, x_old, z_old, vx_old, vz_old;
 };
 
+// What the force loop reads of a bead, for itself and as a neighbour: one or two cache lines
+// instead of nine arrays. Positions at t + dt and the predicted velocities there.
+struct MotionState {
+  double x, y, z, vx, vy, vz, wx, wy, wz;
+};
+
+// One pair of the half list: its tangential spring, and the force and torque it put on the owner
+// in the last step (the partner takes −force and the same torque).
+struct PairSlot {
+  double xi[3];
+  double force[3];
+  double torque[3];
+};
+
 struct FinishedCrossing {
   std::int64_t step;
   std::uint32_t sequence;
@@ -75,7 +89,7 @@ struct Simulation::Impl {
   std::vector<std::int64_t> id;
   std::vector<std::uint8_t> crossed;
   std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;  // v, ω: full step after a step
-  std::vector<double> vpx, vpy, vpz, wpx, wpy, wpz;     // predicted, for the dashpots
+  std::vector<MotionState> motion;                      // for the force loop
   std::vector<double> fx, fy, fz, tx, ty, tz;           // force, torque of the last step
   std::vector<double> x0, z0;                           // positions at the last rebuild
   std::vector<std::int8_t> wall_seg;                    // n × kWallSlots, −1 = empty
@@ -84,7 +98,7 @@ struct Simulation::Impl {
 
   // Half neighbour list (CSR by owner) with each pair's spring and its last force and torque.
   std::vector<std::uint32_t> pair_offset, partner;
-  std::vector<double> xi_x, xi_y, xi_z, pf_x, pf_y, pf_z, pt_x, pt_y, pt_z;
+  std::vector<PairSlot> slots;
   // For each bead, the pairs in which it is the partner, in pair order.
   std::vector<std::uint32_t> rev_offset, rev_pair;
 
@@ -95,6 +109,7 @@ struct Simulation::Impl {
   // One spare buffer per stride: permuting swaps buffers, and a shared spare would hand the
   // largest capacity to every array in turn.
   std::vector<double> tmp_d1, tmp_d6, tmp_d9;
+  std::vector<MotionState> tmp_motion;
   std::vector<std::int64_t> tmp_i64;
   std::vector<std::uint8_t> tmp_u8;
   std::vector<std::int8_t> tmp_i8;
@@ -102,8 +117,7 @@ struct Simulation::Impl {
   double grid_x0 = 0, grid_z0 = 0, grid_inv = 0;
 
   std::vector<std::vector<double>*> per_bead_doubles() {
-    return {&x,   &y,   &z,   &vx, &vy, &vz, &wx, &wy, &wz, &vpx, &vpy, &vpz,
-            &wpx, &wpy, &wpz, &fx, &fy, &fz, &tx, &ty, &tz, &x0,  &z0};
+    return {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &x0, &z0};
   }
 
   std::size_t begin(int t) const { return ThreadTeam::begin(n, t, team.size()); }
@@ -148,6 +162,7 @@ void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
   id.resize(n);
   crossed.assign(n, 0);
   for (auto* f : per_bead_doubles()) f->assign(n, 0.0);
+  motion.assign(n, MotionState{});
   wall_seg.assign(n * kWallSlots, -1);
   wall_xi.assign(n * kWallSlots * 3, 0.0);
   plate_xi.assign(n * 6, 0.0);
@@ -183,45 +198,79 @@ void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
 // --- the step ---------------------------------------------------------------------------------
 
 void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
-  const double t_now = static_cast<double>(step_now) * dt;
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  ts.max_displacement2 = 0.0;
   ts.bad_index = kNone;
   ts.pending.clear();
+  const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia, h = dt;
+  const std::size_t b = begin(tid), e = end(tid);
+  // Local restrict pointers: the arrays never overlap, and the compiler may then keep everything
+  // in registers and vectorise; the rare crossings are found in a second pass.
+  double* __restrict X = x.data();
+  double* __restrict Y = y.data();
+  double* __restrict Z = z.data();
+  double* __restrict VX = vx.data();
+  double* __restrict VY = vy.data();
+  double* __restrict VZ = vz.data();
+  double* __restrict WX = wx.data();
+  double* __restrict WY = wy.data();
+  double* __restrict WZ = wz.data();
+  MotionState* __restrict M = motion.data();
+  const double* __restrict FX = fx.data();
+  const double* __restrict FY = fy.data();
+  const double* __restrict FZ = fz.data();
+  const double* __restrict TX = tx.data();
+  const double* __restrict TY = ty.data();
+  const double* __restrict TZ = tz.data();
+  const double* __restrict X0 = x0.data();
+  const double* __restrict Z0 = z0.data();
   double maxd2 = 0.0;
-  const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia;
-  for (std::size_t i = begin(tid), e = end(tid); i < e; ++i) {
-    const double xo = x[i], zo = z[i], vxo = vx[i], vzo = vz[i];
-    vx[i] += hk * fx[i];
-    vy[i] += hk * fy[i];
-    vz[i] += hk * fz[i];
-    wx[i] += hr * tx[i];
-    wy[i] += hr * ty[i];
-    wz[i] += hr * tz[i];
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    z[i] += dt * vz[i];
+  bool bad = false;
+  const double xl = x_limit, gap = gap_cm, top = walls_top;
+  for (std::size_t i = b; i < e; ++i) {
+    VX[i] += hk * FX[i];
+    VY[i] += hk * FY[i];
+    VZ[i] += hk * FZ[i];
+    WX[i] += hr * TX[i];
+    WY[i] += hr * TY[i];
+    WZ[i] += hr * TZ[i];
+    X[i] += h * VX[i];
+    Y[i] += h * VY[i];
+    Z[i] += h * VZ[i];
     // Predicted velocities at t + dt, from the last force, for the velocity-dependent forces.
-    vpx[i] = vx[i] + hk * fx[i];
-    vpy[i] = vy[i] + hk * fy[i];
-    vpz[i] = vz[i] + hk * fz[i];
-    wpx[i] = wx[i] + hr * tx[i];
-    wpy[i] = wy[i] + hr * ty[i];
-    wpz[i] = wz[i] + hr * tz[i];
-    const double dx = x[i] - x0[i], dz = z[i] - z0[i];
+    M[i] = {X[i],
+            Y[i],
+            Z[i],
+            VX[i] + hk * FX[i],
+            VY[i] + hk * FY[i],
+            VZ[i] + hk * FZ[i],
+            WX[i] + hr * TX[i],
+            WY[i] + hr * TY[i],
+            WZ[i] + hr * TZ[i]};
+    const double dx = X[i] - X0[i], dz = Z[i] - Z0[i];
     maxd2 = std::max(maxd2, dx * dx + dz * dz);
     // Written so that NaN fails it.
-    if (!(std::fabs(x[i]) <= x_limit && y[i] >= 0.0 && y[i] <= gap_cm && z[i] <= walls_top) &&
-        ts.bad_index == kNone) {
-      ts.bad_index = static_cast<std::uint32_t>(i);
-    }
-    if (zo > 0.0 && z[i] <= 0.0 && !crossed[i]) {
-      crossed[i] = 1;
-      ts.pending.push_back(
-          {static_cast<std::uint32_t>(i), step_now, 0, id[i], t_now, xo, zo, vxo, vzo});
-    }
+    bad |= !(std::fabs(X[i]) <= xl && Y[i] >= 0.0 && Y[i] <= gap && Z[i] <= top);
   }
   ts.max_displacement2 = maxd2;
+  if (bad) {
+    for (std::size_t i = b; i < e && ts.bad_index == kNone; ++i) {
+      if (!(std::fabs(X[i]) <= xl && Y[i] >= 0.0 && Y[i] <= gap && Z[i] <= top)) {
+        ts.bad_index = static_cast<std::uint32_t>(i);
+      }
+    }
+  }
+  // Exit-line crossings: where the centre went from z > 0 to z <= 0 in this step. The start of
+  // the step is recovered exactly enough from the drift (z − dt·v) and the kick (v − dt/2·a).
+  const double t_now = static_cast<double>(step_now) * dt;
+  for (std::size_t i = b; i < e; ++i) {
+    if (Z[i] > 0.0 || crossed[i]) continue;
+    const double zo = Z[i] - h * VZ[i];
+    if (zo <= 0.0) continue;
+    crossed[i] = 1;
+    const double xo = X[i] - h * VX[i];
+    ts.pending.push_back({static_cast<std::uint32_t>(i), step_now, 0, id[i], t_now, xo, zo,
+                          VX[i] - hk * FX[i], VZ[i] - hk * FZ[i]});
+  }
 }
 
 void Simulation::Impl::compute_forces(int tid) {
@@ -229,35 +278,37 @@ void Simulation::Impl::compute_forces(int tid) {
   ts.wall_force.fill(Vec3{});
   const double d = c.diameter_cm, d2 = d * d, rad = c.radius_cm, mu = c.friction;
   double max_overlap = 0.0;
+  const MotionState* __restrict M = motion.data();
+  PairSlot* __restrict S = slots.data();
+  const std::uint32_t* __restrict partners = partner.data();
+  const std::uint32_t* __restrict offset = pair_offset.data();
   for (std::size_t i = begin(tid), e = end(tid); i < e; ++i) {
-    const Vec3 ri{x[i], y[i], z[i]};
-    const Vec3 vi{vpx[i], vpy[i], vpz[i]};
-    const Vec3 wi{wpx[i], wpy[i], wpz[i]};
+    const MotionState& mi = M[i];
+    const Vec3 ri{mi.x, mi.y, mi.z};
+    const Vec3 vi{mi.vx, mi.vy, mi.vz};
+    const Vec3 wi{mi.wx, mi.wy, mi.wz};
     // The bead sums its own pairs here, then its walls and plates, then (finish_step) the pairs it
     // is the partner of: always the same order, whatever the thread count.
     Vec3 force{}, torque{};
-    for (std::uint32_t p = pair_offset[i], pe = pair_offset[i + 1]; p < pe; ++p) {
-      const std::uint32_t j = partner[p];
-      const Vec3 dr{ri.x - x[j], ri.y - y[j], ri.z - z[j]};
+    for (std::uint32_t p = offset[i], pe = offset[i + 1]; p < pe; ++p) {
+      const MotionState& mj = M[partners[p]];
+      PairSlot& slot = S[p];
+      const Vec3 dr{ri.x - mj.x, ri.y - mj.y, ri.z - mj.z};
       const double r2 = dot(dr, dr);
       if (r2 >= d2) {
-        xi_x[p] = xi_y[p] = xi_z[p] = 0.0;
-        pf_x[p] = pf_y[p] = pf_z[p] = 0.0;
-        pt_x[p] = pt_y[p] = pt_z[p] = 0.0;
+        slot = PairSlot{};
         continue;
       }
       const double r = std::sqrt(r2);
       const Vec3 nrm = (1.0 / r) * dr;
       const double overlap = d - r;
       max_overlap = std::max(max_overlap, overlap);
-      const Vec3 wsum{wi.x + wpx[j], wi.y + wpy[j], wi.z + wpz[j]};
-      const Vec3 v = Vec3{vi.x - vpx[j], vi.y - vpy[j], vi.z - vpz[j]} - rad * cross(wsum, nrm);
-      Vec3 s{xi_x[p], xi_y[p], xi_z[p]};
-      const ContactForce f = contact_force(c, nrm, overlap, v, s, mu, dt);
+      const Vec3 wsum{wi.x + mj.wx, wi.y + mj.wy, wi.z + mj.wz};
+      const Vec3 v = Vec3{vi.x - mj.vx, vi.y - mj.vy, vi.z - mj.vz} - rad * cross(wsum, nrm);
+      Vec3 sp{slot.xi[0], slot.xi[1], slot.xi[2]};
+      const ContactForce f = contact_force(c, nrm, overlap, v, sp, mu, dt);
       const Vec3 t = rad * cross(f.tangential, nrm);
-      xi_x[p] = s.x, xi_y[p] = s.y, xi_z[p] = s.z;
-      pf_x[p] = f.force.x, pf_y[p] = f.force.y, pf_z[p] = f.force.z;
-      pt_x[p] = t.x, pt_y[p] = t.y, pt_z[p] = t.z;
+      slot = PairSlot{{sp.x, sp.y, sp.z}, {f.force.x, f.force.y, f.force.z}, {t.x, t.y, t.z}};
       force = force + f.force;
       torque = torque + t;
     }
@@ -327,8 +378,9 @@ void Simulation::Impl::finish_step(int tid) {
     // Newton's third law; the torques of equal spheres on each other are equal.
     for (std::uint32_t q = rev_offset[i], qe = rev_offset[i + 1]; q < qe; ++q) {
       const std::uint32_t p = rev_pair[q];
-      f0 -= pf_x[p], f1 -= pf_y[p], f2 -= pf_z[p];
-      t0 += pt_x[p], t1 += pt_y[p], t2 += pt_z[p];
+      const PairSlot& slot = slots[p];
+      f0 -= slot.force[0], f1 -= slot.force[1], f2 -= slot.force[2];
+      t0 += slot.torque[0], t1 += slot.torque[1], t2 += slot.torque[2];
     }
     f2 -= weight;
     fx[i] = f0, fy[i] = f1, fz[i] = f2;
@@ -419,7 +471,7 @@ void Simulation::Impl::rebuild(int tid) {
     for (std::size_t i = 0; i < n; ++i) pair_offset[i + 1] = pair_offset[i] + counts[i];
     const std::size_t np = pair_offset[n];
     partner.resize(np);
-    for (auto* v : {&xi_x, &xi_y, &xi_z, &pf_x, &pf_y, &pf_z, &pt_x, &pt_y, &pt_z}) v->resize(np);
+    slots.resize(np);
   }
   team.barrier();
   rebuild_fill(tid);
@@ -512,7 +564,7 @@ void Simulation::Impl::reinject_bead(std::uint32_t i) {
   y[i] = 0.5 * gap_cm;
   z[i] = zi;
   vx[i] = vy[i] = vz[i] = wx[i] = wy[i] = wz[i] = 0.0;
-  vpx[i] = vpy[i] = vpz[i] = wpx[i] = wpy[i] = wpz[i] = 0.0;
+  motion[i] = {x[i], y[i], z[i], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   fx[i] = fy[i] = tx[i] = ty[i] = tz[i] = 0.0;
   fz[i] = -c.mass_g * kGravity_cm_s2;
   std::fill_n(&plate_xi[i * 6], 6, 0.0);
@@ -526,7 +578,8 @@ void Simulation::Impl::rebuild_history() {
   hist_offset.assign(n_new + 1, 0);
   for (std::size_t i = 0; i < n_old; ++i) {
     for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
-      if (xi_x[p] == 0.0 && xi_y[p] == 0.0 && xi_z[p] == 0.0) continue;
+      const double* xi = slots[p].xi;
+      if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) continue;
       const std::uint32_t a = old_to_new[i], b = old_to_new[partner[p]];
       if (a == kNone || b == kNone) continue;
       ++hist_offset[std::min(a, b) + 1];
@@ -538,15 +591,16 @@ void Simulation::Impl::rebuild_history() {
   std::vector<std::uint32_t> fill(hist_offset.begin(), hist_offset.end() - 1);
   for (std::size_t i = 0; i < n_old; ++i) {
     for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
-      if (xi_x[p] == 0.0 && xi_y[p] == 0.0 && xi_z[p] == 0.0) continue;
+      const double* xi = slots[p].xi;
+      if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) continue;
       const std::uint32_t a = old_to_new[i], b = old_to_new[partner[p]];
       if (a == kNone || b == kNone) continue;
       const double sign = a < b ? 1.0 : -1.0;
       const std::uint32_t k = fill[std::min(a, b)]++;
       hist_partner[k] = std::max(a, b);
-      hist_xi[3 * k] = sign * xi_x[p];
-      hist_xi[3 * k + 1] = sign * xi_y[p];
-      hist_xi[3 * k + 2] = sign * xi_z[p];
+      hist_xi[3 * k] = sign * xi[0];
+      hist_xi[3 * k + 1] = sign * xi[1];
+      hist_xi[3 * k + 2] = sign * xi[2];
     }
   }
 
@@ -560,6 +614,7 @@ void Simulation::Impl::rebuild_history() {
     v.swap(tmp);
   };
   for (auto* f : per_bead_doubles()) permute(*f, 1, tmp_d1);
+  permute(motion, 1, tmp_motion);
   permute(id, 1, tmp_i64);
   permute(crossed, 1, tmp_u8);
   permute(wall_seg, kWallSlots, tmp_i8);
@@ -603,14 +658,13 @@ void Simulation::Impl::rebuild_fill(int tid) {
     std::uint32_t p = pair_offset[i];
     for_each_half_neighbour(i, [&](std::uint32_t j) {
       partner[p] = j;
-      xi_x[p] = xi_y[p] = xi_z[p] = 0.0;
+      slots[p] = PairSlot{};
       for (std::uint32_t h = hist_offset[i]; h < hist_offset[i + 1]; ++h) {
         if (hist_partner[h] == j) {
-          xi_x[p] = hist_xi[3 * h], xi_y[p] = hist_xi[3 * h + 1], xi_z[p] = hist_xi[3 * h + 2];
+          std::copy_n(&hist_xi[3 * h], 3, slots[p].xi);
           break;
         }
       }
-      pf_x[p] = pf_y[p] = pf_z[p] = pt_x[p] = pt_y[p] = pt_z[p] = 0.0;
       ++p;
     });
     wall_candidates(i, !walls_changed);
@@ -817,8 +871,7 @@ std::size_t Simulation::memory_bytes() const {
   for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) add(*f);
   add(s.id), add(s.crossed), add(s.wall_seg), add(s.wall_xi), add(s.plate_xi);
   add(s.pair_offset), add(s.partner), add(s.rev_offset), add(s.rev_pair);
-  for (auto* v : {&s.xi_x, &s.xi_y, &s.xi_z, &s.pf_x, &s.pf_y, &s.pf_z, &s.pt_x, &s.pt_y, &s.pt_z})
-    add(*v);
+  add(s.slots), add(s.motion);
   add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);
   add(s.hist_offset), add(s.hist_partner), add(s.hist_xi);
   add(s.tmp_d1), add(s.tmp_d6), add(s.tmp_d9);
