@@ -51,6 +51,16 @@ void RunOptions::add_to(CLI::App& c) {
       ->group("Flow rate");
   c.add_option("--skip-blocks", skip_blocks, "Transient blocks skipped (default 5)")
       ->group("Flow rate");
+  c.add_option("--profile-bins", profile_bins, "Bins of v_z(x), v_x(x) across the orifice (20)")
+      ->group("Profiles");
+  c.add_option("--frame-interval", frame_interval,
+               "Time between solid-fraction frames at the exit line (default 1ms)")
+      ->group("Profiles");
+  c.add_option("--snapshot-every", snapshot_every,
+               "Write an OVITO-readable LAMMPS dump this often during the discharge (e.g. 0.05s)")
+      ->group("Snapshots");
+  c.add_option("--snapshot-dir", snapshot_dir, "Folder for the snapshots and walls.vtk")
+      ->group("Snapshots");
   c.add_option("--dt", dt, "Time step (default t_c/50)")->group("Numerics");
   c.add_option("--skin", skin, "Neighbour-list skin (default 0.15d)")->group("Numerics");
   c.add_option("--max-overlap", max_overlap, "Overlap that counts as a failure (default 0.1d)")
@@ -87,6 +97,9 @@ const std::map<std::string, std::string>& option_of_field() {
       {"beads_per_block", "--block-size"},
       {"skip_blocks", "--skip-blocks"},
       {"blocks", "--blocks"},
+      {"profile_bins", "--profile-bins"},
+      {"frame_interval_s", "--frame-interval"},
+      {"snapshot_every_s", "--snapshot-every"},
   };
   return m;
 }
@@ -138,6 +151,17 @@ run::DischargeSpec RunOptions::resolve() const {
   spec.flow.blocks = blocks;
   spec.flow.beads_per_block = block_size;
   spec.flow.skip_blocks = skip_blocks;
+  spec.profiles.velocity_bins = profile_bins;
+  if (!frame_interval.empty()) {
+    spec.profiles.frame_interval_s = parse_time_s(frame_interval, "--frame-interval");
+  }
+  if (!snapshot_every.empty()) {
+    spec.snapshots.every_s = parse_time_s(snapshot_every, "--snapshot-every");
+    if (snapshot_dir.empty()) {
+      throw UsageError("--snapshot-every: needs --snapshot-dir DIR, the folder for the frames");
+    }
+  }
+  spec.snapshots.directory = snapshot_dir;
 
   const auto errors = run::validate(spec);
   if (!errors.empty()) {

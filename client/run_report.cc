@@ -79,11 +79,91 @@ nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
                     {"complete", r.flow.complete},
                     {"blocks", blocks},
                     {"block_windows_s", windows}};
+  j["profiles"] = {
+      {"x_over_r", r.profiles.x_over_r}, {"x_cm", r.profiles.x_cm},
+      {"phi", r.profiles.phi},           {"vz_cm_s", r.profiles.vz_cm_s},
+      {"vx_cm_s", r.profiles.vx_cm_s},   {"counts", r.profiles.counts},
+      {"frames", r.profiles.frames},     {"crossings_in_window", r.profiles.crossings.size()}};
+  auto value = [](const measure::FitValue& v) {
+    return nlohmann::ordered_json{{"value", v.value}, {"error", v.error}};
+  };
+  nlohmann::ordered_json fit;
+  const auto& vf = r.velocity_fit;
+  const auto& pf = r.solid_fraction_fit;
+  fit["a"] = vf ? value(vf->exponent) : nlohmann::ordered_json(nullptr);
+  fit["b"] = pf ? value(pf->exponent) : nlohmann::ordered_json(nullptr);
+  fit["phi_c"] = pf ? value(pf->centre) : nlohmann::ordered_json(nullptr);
+  fit["v_c"] = vf ? value(vf->centre) : nlohmann::ordered_json(nullptr);
+  fit["j_c"] = vf && pf ? value(measure::centre_flux(*pf, *vf)) : nlohmann::ordered_json(nullptr);
+  fit["units"] = {{"v_c", "cm/s"}, {"j_c", "cm/s"}};
+  nlohmann::ordered_json fit_errors = nlohmann::ordered_json::array();
+  if (!r.solid_fraction_fit_error.empty()) fit_errors.push_back(r.solid_fraction_fit_error);
+  if (!r.velocity_fit_error.empty()) fit_errors.push_back(r.velocity_fit_error);
+  fit["errors"] = fit_errors;
+  j["fit"] = fit;
+  if (r.fluctuations) {
+    const auto& f = *r.fluctuations;
+    j["fluctuations"] = {
+        {"samples", f.samples},
+        {"std_dvx_cm_s", f.std_dvx_cm_s},
+        {"std_dvz_cm_s", f.std_dvz_cm_s},
+        {"correlation", f.correlation},
+        {"shapiro_wilk_dvx",
+         {{"w", f.normality_dvx.w}, {"p", f.normality_dvx.p_value}, {"n", f.normality_dvx.n}}},
+        {"shapiro_wilk_dvz",
+         {{"w", f.normality_dvz.w}, {"p", f.normality_dvz.p_value}, {"n", f.normality_dvz.n}}},
+        {"std_dvz_by_x", {{"x_over_r", f.x_over_r}, {"std_cm_s", f.std_dvz_by_x}}}};
+  } else {
+    j["fluctuations"] = {
+        {"error", r.fluctuations_error.empty() ? r.velocity_fit_error : r.fluctuations_error}};
+  }
+  j["snapshots_written"] = r.snapshots_written;
   j["steps"] = r.steps;
   j["sim_time_s"] = r.settle_time_s + r.discharge_time_s;
   j["wall_time_s"] = r.wall_time_s;
   return j;
 }
+
+namespace {
+
+std::string profile_text(const run::DischargeResult& r) {
+  char buf[256];
+  std::string out;
+  auto line = [&](const char* name, const std::optional<measure::ProfileFit>& fit,
+                  const std::string& error, const char* centre, const char* unit, const char* exp) {
+    if (fit) {
+      std::snprintf(buf, sizeof buf, "  %-9s  %s = %.4g +- %.2g%s, %s = %.3f +- %.3f\n", name,
+                    centre, fit->centre.value, fit->centre.error, unit, exp, fit->exponent.value,
+                    fit->exponent.error);
+    } else {
+      std::snprintf(buf, sizeof buf, "  %-9s  not fitted: %s\n", name, error.c_str());
+    }
+    out += buf;
+  };
+  out += "  exit-line profiles over the measured blocks (" +
+         std::to_string(r.profiles.crossings.size()) + " crossings, " +
+         std::to_string(r.profiles.frames) + " frames):\n";
+  line("phi(x):", r.solid_fraction_fit, r.solid_fraction_fit_error, "phi_c", "", "b");
+  line("v_z(x):", r.velocity_fit, r.velocity_fit_error, "v_c", " cm/s", "a");
+  if (r.velocity_fit && r.solid_fraction_fit) {
+    const auto j = measure::centre_flux(*r.solid_fraction_fit, *r.velocity_fit);
+    std::snprintf(buf, sizeof buf, "  %-9s  J_c = phi_c v_c = %.4g +- %.2g cm/s\n",
+                  "flux:", j.value, j.error);
+    out += buf;
+  }
+  if (r.fluctuations) {
+    const auto& f = *r.fluctuations;
+    std::snprintf(buf, sizeof buf,
+                  "  %-9s  std dv_x = %.3g cm/s, std dv_z = %.3g cm/s, corr = %.3f; Shapiro-Wilk "
+                  "p = %.3g (x), %.3g (z)\n",
+                  "noise:", f.std_dvx_cm_s, f.std_dvz_cm_s, f.correlation, f.normality_dvx.p_value,
+                  f.normality_dvz.p_value);
+    out += buf;
+  }
+  return out;
+}
+
+}  // namespace
 
 std::string run_report_text(const run::DischargeSpec& spec, const run::DischargeResult& r) {
   const auto& s = spec.simulation.silo;
@@ -124,6 +204,7 @@ std::string run_report_text(const run::DischargeSpec& spec, const run::Discharge
     std::snprintf(buf, sizeof buf, "  flow rate: no block measured\n");
   }
   o << buf;
+  o << profile_text(r);
   std::snprintf(buf, sizeof buf, "  cost:      %lld steps in %.1f s wall time\n",
                 static_cast<long long>(r.steps), r.wall_time_s);
   o << buf;

@@ -8,6 +8,8 @@ add_executable(unit_tests
   unit/plate_and_edge_test.cc
   unit/determinism_test.cc
   unit/flow_rate_probe_test.cc
+  unit/profile_fit_test.cc
+  unit/exit_line_test.cc
   unit/units_test.cc
   unit/cli_errors_test.cc
 )

@@ -59,6 +59,30 @@ TEST(SmallDischarge, FlowRateGrowsWithTheOrificeAsAPowerNearThreeHalves) {
   RecordProperty("exponent", std::to_string(exponent));
 }
 
+TEST(SmallDischarge, ExitProfilesPeakAtTheCentreAndFitTheFreeFallScale) {
+  const auto& r = result_for(0.75);
+  const auto& p = r.profiles;
+  ASSERT_EQ(p.crossings.size(), 16u * 80u);  // every crossing of the measured blocks
+  ASSERT_GT(p.frames, 100);
+  const std::size_t n = p.x_cm.size(), mid = n / 2;
+  // φ and the downward speed are largest near x = 0 and fall towards the edges.
+  for (const auto* profile : {&p.phi}) {
+    EXPECT_GT((*profile)[mid], 1.5 * (*profile)[0]);
+    EXPECT_GT((*profile)[mid], 1.5 * (*profile)[n - 1]);
+  }
+  EXPECT_GT(-p.vz_cm_s[mid], 1.5 * -p.vz_cm_s[0]);
+  EXPECT_GT(-p.vz_cm_s[mid], 1.5 * -p.vz_cm_s[n - 1]);
+  ASSERT_TRUE(r.velocity_fit) << r.velocity_fit_error;
+  ASSERT_TRUE(r.solid_fraction_fit) << r.solid_fraction_fit_error;
+  // v_c = sqrt(2 γ g R) with γ ≈ 1: within 25 % (issue 3; the paper fits γ = 1.18 for β = 30°).
+  const double free_fall = std::sqrt(2.0 * 981.0 * 0.75);
+  EXPECT_NEAR(r.velocity_fit->centre.value, free_fall, 0.25 * free_fall);
+  EXPECT_GT(r.solid_fraction_fit->centre.value, 0.5);
+  EXPECT_LT(r.solid_fraction_fit->centre.value, 0.95);
+  ASSERT_TRUE(r.fluctuations) << r.fluctuations_error;
+  EXPECT_LT(std::fabs(r.fluctuations->correlation), 0.2);  // x and z fluctuations uncorrelated
+}
+
 TEST(SmallDischarge, ANarrowOrificeClogsAndTheRunEndsInsteadOfHanging) {
   // D = 2.4 d: in 2-D such an orifice arches within a few dozen beads.
   run::DischargeSpec spec;

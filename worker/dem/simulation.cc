@@ -854,6 +854,15 @@ std::vector<BeadState> Simulation::beads() const {
   return out;
 }
 
+std::vector<std::array<double, 2>> Simulation::centres_near_exit(double half_height_cm) const {
+  const Impl& s = *impl_;
+  std::vector<std::array<double, 2>> out;
+  for (std::size_t i = 0; i < s.n; ++i) {
+    if (std::fabs(s.z[i]) < half_height_cm) out.push_back({s.x[i], s.z[i]});
+  }
+  return out;
+}
+
 const ContactConstants& Simulation::constants() const {
   return impl_->c;
 }

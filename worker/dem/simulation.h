@@ -63,6 +63,8 @@ class Simulation {
   std::array<double, 3> plate_force_dyn() const;
 
   std::vector<BeadState> beads() const;  // sorted by id
+  // Centres (x, z) of the beads with |z| < half_height_cm, for exit-line frames; no sorting, O(N).
+  std::vector<std::array<double, 2>> centres_near_exit(double half_height_cm) const;
   const ContactConstants& constants() const;
   const SimulationConfig& config() const;
   const std::vector<WallSegment>& walls() const;

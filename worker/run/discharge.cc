@@ -5,7 +5,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <cstdio>
+#include <filesystem>
+
 #include "worker/dem/simulation.h"
+#include "worker/measure/snapshot_writer.h"
 
 namespace siloflow::run {
 
@@ -43,6 +47,75 @@ bool something_over_orifice(const dem::Simulation& sim) {
     if (std::fabs(b.x) < 0.5 * r && b.z > 0.0) return true;
   }
   return false;
+}
+
+// Frames for OVITO at t = 0, every_s, 2·every_s, ... after the opening, and the walls once.
+class Snapshots {
+ public:
+  Snapshots(const DischargeSpec& spec, dem::Simulation& sim)
+      : spec_(spec), sim_(sim), open_step_(sim.step_count()) {
+    if (spec.snapshots.every_s <= 0.0) return;
+    every_steps_ =
+        std::max<std::int64_t>(1, std::llround(spec.snapshots.every_s / sim.time_step_s()));
+    std::filesystem::create_directories(spec.snapshots.directory);
+    measure::write_walls(spec.snapshots.directory, sim.walls(),
+                         spec.simulation.silo.gap_over_d * spec.simulation.material.diameter_cm);
+    write();
+  }
+  std::int64_t steps_to_next() const {
+    if (every_steps_ == 0) return INT64_MAX;
+    const std::int64_t since = sim_.step_count() - open_step_;
+    return every_steps_ - since % every_steps_;
+  }
+  void maybe_write() {
+    if (every_steps_ > 0 && (sim_.step_count() - open_step_) % every_steps_ == 0) write();
+  }
+  int written() const { return written_; }
+
+ private:
+  void write() {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%06d.dump", written_);
+    const auto beads = sim_.beads();
+    measure::write_lammps_dump(
+        spec_.snapshots.directory + name,
+        {sim_.step_count() - open_step_, sim_.time_s() - sim_.time_step_s() * double(open_step_),
+         0.5 * spec_.simulation.material.diameter_cm,
+         spec_.simulation.silo.gap_over_d * spec_.simulation.material.diameter_cm,
+         spec_.simulation.silo.width_cm, &beads});
+    ++written_;
+  }
+  const DischargeSpec& spec_;
+  dem::Simulation& sim_;
+  std::int64_t open_step_;
+  std::int64_t every_steps_ = 0;
+  int written_ = 0;
+};
+
+void analyse_profiles(const measure::ExitLineProbe& probe, double radius, DischargeResult& r) {
+  r.profiles = probe.result();
+  const auto& p = r.profiles;
+  try {
+    r.solid_fraction_fit =
+        measure::fit_power_profile("phi(x) fit", p.occupancy_x_cm, p.occupancy_phi, radius);
+  } catch (const measure::FitError& e) {
+    r.solid_fraction_fit_error = e.what();
+  }
+  // v_z is negative (downward); the law is for the downward speed. Empty bins are left out.
+  std::vector<double> x, speed;
+  for (std::size_t k = 0; k < p.x_cm.size(); ++k) {
+    if (p.counts[k] == 0) continue;
+    x.push_back(p.x_cm[k]);
+    speed.push_back(-p.vz_cm_s[k]);
+  }
+  try {
+    r.velocity_fit = measure::fit_power_profile("v_z(x) fit", x, speed, radius);
+    r.fluctuations = measure::velocity_fluctuations(p, *r.velocity_fit, radius);
+  } catch (const measure::FitError& e) {
+    (r.velocity_fit ? r.fluctuations_error : r.velocity_fit_error) = e.what();
+  } catch (const std::invalid_argument& e) {
+    r.fluctuations_error = e.what();
+  }
 }
 
 }  // namespace
@@ -92,17 +165,41 @@ DischargeResult run_discharge(const DischargeSpec& spec, int threads, DischargeO
   // Open and discharge; t = 0 at the opening.
   sim.set_orifice_open(true);
   const double t_open = sim.time_s();
+  const std::int64_t settle_steps = sim.step_count();
   measure::FlowRateProbe probe(spec.flow, sim.constants().mass_g);
+  const double radius = spec.simulation.silo.orifice_radius_cm;
+  const double bead_d = spec.simulation.material.diameter_cm;
+  measure::ExitLineProbe exit_line(spec.profiles, radius, bead_d);
+  // The window of the measured blocks, in crossings: (first, last].
+  const std::int64_t per = spec.flow.beads_per_block;
+  const std::int64_t window_first = per * spec.flow.skip_blocks;
+  const std::int64_t window_last = window_first + per * spec.flow.blocks;
+  const std::int64_t frame_steps =
+      std::max<std::int64_t>(1, std::llround(spec.profiles.frame_interval_s / dt));
+  Snapshots snapshots(spec, sim);
   std::vector<dem::ExitCrossing> shifted;
   double last_crossing = 0.0;
   for (;;) {
-    sim.advance(chunk);
+    const bool in_window = probe.crossings() >= window_first && probe.crossings() < window_last;
+    // In the window the chunks shrink to the frame interval, so that φ frames are evenly spaced.
+    const std::int64_t to_frame = frame_steps - (sim.step_count() - settle_steps) % frame_steps;
+    sim.advance(std::min(in_window ? to_frame : chunk, snapshots.steps_to_next()));
     const double t = sim.time_s() - t_open;
+    snapshots.maybe_write();
+    if (in_window && (sim.step_count() - settle_steps) % frame_steps == 0) {
+      exit_line.add_frame(sim.centres_near_exit(0.5 * bead_d));
+    }
     shifted = sim.take_crossings();
     for (auto& c : shifted) c.time_s -= t_open;
     if (!shifted.empty()) {
       last_crossing = shifted.back().time_s;
       obs.on_crossings(shifted);
+      std::vector<dem::ExitCrossing> windowed;
+      for (std::size_t k = 0; k < shifted.size(); ++k) {
+        const std::int64_t ordinal = probe.crossings() + static_cast<std::int64_t>(k) + 1;
+        if (ordinal > window_first && ordinal <= window_last) windowed.push_back(shifted[k]);
+      }
+      exit_line.add_crossings(windowed);
       for (const auto& block : probe.add(shifted)) obs.on_block(block);
     }
     const std::int64_t above = result.beads_initial + sim.beads_reinjected() - probe.crossings();
@@ -142,6 +239,8 @@ DischargeResult run_discharge(const DischargeSpec& spec, int threads, DischargeO
   }
   result.discharge_time_s = sim.time_s() - t_open;
   result.flow = probe.result();
+  result.snapshots_written = snapshots.written();
+  analyse_profiles(exit_line, radius, result);
   result.crossings = probe.crossings();
   result.beads_reinjected = sim.beads_reinjected();
   result.steps = sim.step_count();

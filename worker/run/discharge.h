@@ -6,8 +6,13 @@
 #include <string>
 #include <vector>
 
+#include <optional>
 #include "worker/dem/bead_state.h"
+
+#include "worker/measure/exit_line_probe.h"
 #include "worker/measure/flow_rate_probe.h"
+#include "worker/measure/fluctuations.h"
+#include "worker/measure/profile_fit.h"
 #include "worker/run/discharge_spec.h"
 
 namespace siloflow::run {
@@ -49,6 +54,15 @@ struct DischargeResult {
   double discharge_time_s;    // simulated time from the opening to the end
   double clog_time_s = -1.0;  // time of the last crossing before the clog, when clogged
   measure::FlowRateResult flow;
+  // Exit-line measurements over the window of the measured blocks. A fit that cannot be made
+  // leaves its optional empty and says why.
+  measure::ExitProfiles profiles;
+  std::optional<measure::ProfileFit> solid_fraction_fit;  // φ_c, b
+  std::optional<measure::ProfileFit> velocity_fit;        // v_c, a
+  std::string solid_fraction_fit_error, velocity_fit_error;
+  std::optional<measure::Fluctuations> fluctuations;
+  std::string fluctuations_error;
+  int snapshots_written = 0;
   std::int64_t beads_initial;
   std::int64_t beads_above_exit;  // at the end
   std::int64_t crossings;

@@ -54,6 +54,16 @@ std::vector<dem::ParameterError> validate(const DischargeSpec& spec) {
     errors.push_back({"skip_blocks", "[0, inf)", double(spec.flow.skip_blocks)});
   }
   if (spec.flow.blocks < 1) errors.push_back({"blocks", "[1, inf)", double(spec.flow.blocks)});
+  if (spec.profiles.velocity_bins < 1 || spec.profiles.velocity_bins > 1000) {
+    errors.push_back({"profile_bins", "[1, 1000]", double(spec.profiles.velocity_bins)});
+  }
+  if (spec.profiles.occupancy_bins < 1 || spec.profiles.occupancy_bins > 100000) {
+    errors.push_back({"occupancy_bins", "[1, 100000]", double(spec.profiles.occupancy_bins)});
+  }
+  require_positive(errors, "frame_interval_s", spec.profiles.frame_interval_s, "s");
+  if (!(spec.snapshots.every_s >= 0.0) || !std::isfinite(spec.snapshots.every_s)) {
+    errors.push_back({"snapshot_every_s", "[0, inf) s", spec.snapshots.every_s});
+  }
   return errors;
 }
 

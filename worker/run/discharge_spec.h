@@ -8,6 +8,7 @@
 
 #include "worker/dem/lattice_fill.h"
 #include "worker/dem/simulation_config.h"
+#include "worker/measure/exit_line_probe.h"
 #include "worker/measure/flow_rate_probe.h"
 
 namespace siloflow::run {
@@ -27,12 +28,20 @@ struct DischargeLimits {
   bool stop_when_measured = true;
 };
 
+// Frames for OVITO every `every_s` of discharge (0: none), into `directory`.
+struct SnapshotSettings {
+  double every_s = 0.0;
+  std::string directory;
+};
+
 struct DischargeSpec {
   dem::SimulationConfig simulation;
   dem::FillSpec fill;
   SettleCriteria settle;
   DischargeLimits limits;
   measure::FlowRateSettings flow;
+  measure::ProfileSettings profiles;
+  SnapshotSettings snapshots;
 };
 
 // Every rule on the spec (the engine's and the protocol's), each naming its canonical field.
