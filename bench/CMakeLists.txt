@@ -1,3 +1,3 @@
 add_executable(bench_engine bench_engine.cc)
-target_link_libraries(bench_engine PRIVATE siloflow_dem)
+target_link_libraries(bench_engine PRIVATE siloflow_measure)
 siloflow_warnings(bench_engine)

@@ -3,7 +3,9 @@
 // Prints one line per case and thread count:
 //   case=standard threads=1 ns_per_particle_step=41.7 rss_bytes_per_bead=850
 // ns_per_particle_step = wall time / (steps × beads), not multiplied by the thread count.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -13,6 +15,8 @@
 
 #include "worker/dem/lattice_fill.h"
 #include "worker/dem/simulation.h"
+#include "worker/measure/exit_line_probe.h"
+#include "worker/measure/flow_rate_probe.h"
 
 namespace {
 
@@ -43,7 +47,7 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-void run_case(const Case& c, const std::vector<int>& thread_counts) {
+void run_case(const Case& c, const std::vector<int>& thread_counts, bool probes) {
   dem::SimulationConfig config;
   config.silo.width_cm = c.width_cm;
   config.silo.orifice_radius_cm = 1.0;
@@ -64,12 +68,28 @@ void run_case(const Case& c, const std::vector<int>& thread_counts) {
     sim.advance(c.warm_steps);
     const std::int64_t rebuilds0 = sim.neighbour_rebuilds();
     const auto t0 = std::chrono::steady_clock::now();
-    sim.advance(c.timed_steps);
+    if (probes) {
+      // As the run protocol drives it in the measurement window: chunks of one frame interval
+      // (1 ms), crossings to the flow-rate and exit-line probes, one φ frame per chunk.
+      measure::FlowRateProbe flow({80, 5, 64}, sim.constants().mass_g);
+      measure::ExitLineProbe exit_line({}, config.silo.orifice_radius_cm,
+                                       config.material.diameter_cm);
+      const std::int64_t frame = std::llround(1e-3 / sim.time_step_s());
+      for (std::int64_t done = 0; done < c.timed_steps; done += frame) {
+        sim.advance(std::min(frame, c.timed_steps - done));
+        const auto crossings = sim.take_crossings();
+        flow.add(crossings);
+        exit_line.add_crossings(crossings);
+        exit_line.add_frame(sim.centres_near_exit(0.5 * config.material.diameter_cm));
+      }
+    } else {
+      sim.advance(c.timed_steps);
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double beads = static_cast<double>(sim.bead_count());
-    std::printf("case=%s threads=%d ns_per_particle_step=%.1f rss_bytes_per_bead=%.0f\n",
-                c.name.c_str(), threads,
+    std::printf("case=%s threads=%d%s ns_per_particle_step=%.1f rss_bytes_per_bead=%.0f\n",
+                c.name.c_str(), threads, probes ? " probes=on" : "",
                 1e9 * seconds / (static_cast<double>(c.timed_steps) * beads),
                 static_cast<double>(rss_bytes()) / beads);
     std::fprintf(
@@ -89,18 +109,21 @@ void run_case(const Case& c, const std::vector<int>& thread_counts) {
 int main(int argc, char** argv) {
   std::string cases = "standard,large,paper", threads = "1,2";
   double scale = 1.0;
+  bool probes = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--cases=", 0) == 0) {
       cases = a.substr(8);
     } else if (a.rfind("--threads=", 0) == 0) {
       threads = a.substr(10);
+    } else if (a == "--probes") {
+      probes = true;  // time the engine with the flow-rate and exit-line probes attached
     } else if (a.rfind("--scale=", 0) == 0) {
       scale = std::atof(a.c_str() + 8);  // fraction of every step count, for a quick look
     } else {
       std::fprintf(stderr,
                    "usage: bench_engine [--cases=standard,large,paper] [--threads=1,2] "
-                   "[--scale=1]\n");
+                   "[--scale=1] [--probes]\n");
       return 2;
     }
   }
@@ -116,7 +139,7 @@ int main(int argc, char** argv) {
   for (const auto& name : split(cases)) {
     bool found = false;
     for (const auto& c : all) {
-      if (c.name == name) run_case(c, thread_counts), found = true;
+      if (c.name == name) run_case(c, thread_counts, probes), found = true;
     }
     if (!found) {
       std::fprintf(stderr, "unknown case '%s' (standard, large, paper)\n", name.c_str());
