@@ -39,6 +39,7 @@ find_package(Eigen3 3.4 CONFIG REQUIRED)
 
 set(SILOFLOW_ENGINE_VERSION "${PROJECT_VERSION}")
 
+add_subdirectory(storage)
 add_subdirectory(worker/dem)
 add_subdirectory(worker/measure)
 add_subdirectory(worker/run)

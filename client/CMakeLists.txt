@@ -6,8 +6,10 @@ add_library(siloflow_cli_core
   run_options.cc
   run_report.cc
   progress_display.cc
+  run_record.cc
+  query_commands.cc
 )
-target_link_libraries(siloflow_cli_core PUBLIC siloflow_run nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(siloflow_cli_core PUBLIC siloflow_run siloflow_storage nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(siloflow_cli_core PUBLIC
   SILOFLOW_ENGINE_VERSION="${SILOFLOW_ENGINE_VERSION}")
 siloflow_warnings(siloflow_cli_core)

@@ -11,7 +11,9 @@ add_executable(unit_tests
   unit/profile_fit_test.cc
   unit/exit_line_test.cc
   unit/units_test.cc
+  unit/run_store_test.cc
   unit/cli_errors_test.cc
+  unit/cli_query_test.cc
 )
 target_link_libraries(unit_tests PRIVATE siloflow_cli_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>")

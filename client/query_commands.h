@@ -1,0 +1,28 @@
+// `siloflow runs` and `siloflow show`: the store's runs as a table, CSV or JSON, and one run whole.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+#include "storage/run_store.h"
+
+namespace siloflow::cli {
+
+struct QueryOptions {
+  std::string beta, radius, gap, wall_friction, state, owner;
+  std::string db;      // empty: the per-user default store
+  bool local = false;  // this machine's store (the only one until the server client lands)
+  bool json = false, csv = false;
+
+  void add_filters(CLI::App& command);
+  void add_store(CLI::App& command);
+  // Throws UsageError for a malformed, empty or inverted range.
+  storage::RunQuery resolve() const;
+  std::string store_path() const;
+};
+
+int runs_command(const QueryOptions& options);
+int show_command(std::int64_t run_id, const QueryOptions& options);
+
+}  // namespace siloflow::cli

@@ -1,0 +1,76 @@
+// A thin RAII layer over the SQLite C API: a connection, prepared statements, transactions.
+// Errors are exceptions (StoreError) that carry SQLite's message.
+#pragma once
+
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace siloflow::storage {
+
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql);
+  ~Statement();
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& bind(int index, double v);
+  Statement& bind(int index, std::int64_t v);
+  Statement& bind(int index, const std::string& v);
+  Statement& bind_null(int index);
+  Statement& bind(int index, const std::optional<double>& v);
+
+  bool step();  // true while a row is available
+  void run();   // steps to the end
+  void reset();
+
+  double real(int col) const;
+  std::int64_t integer(int col) const;
+  std::string text(int col) const;
+  std::optional<double> optional_real(int col) const;
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+class Database {
+ public:
+  // Opens (creating) the file in WAL mode with a busy timeout, foreign keys on.
+  explicit Database(const std::string& path);
+  ~Database();
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  void exec(const std::string& sql);
+  std::int64_t last_insert_id() const;
+  sqlite3* handle() const { return db_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  sqlite3* db_ = nullptr;
+  std::string path_;
+};
+
+// BEGIN IMMEDIATE … COMMIT, rolled back unless commit() is reached.
+class Transaction {
+ public:
+  explicit Transaction(Database& db);
+  ~Transaction();
+  void commit();
+
+ private:
+  Database& db_;
+  bool done_ = false;
+};
+
+}  // namespace siloflow::storage
