@@ -38,7 +38,10 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 CONFIG REQUIRED)
 
 set(SILOFLOW_ENGINE_VERSION "${PROJECT_VERSION}")
+# Part of every job key: identical work is only identical for the same engine.
+add_compile_definitions(SILOFLOW_ENGINE_VERSION="${SILOFLOW_ENGINE_VERSION}")
 
+add_subdirectory(proto)
 add_subdirectory(storage)
 add_subdirectory(worker/dem)
 add_subdirectory(worker/measure)

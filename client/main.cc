@@ -8,11 +8,11 @@
 #include "client/progress_display.h"
 #include "client/query_commands.h"
 #include "client/run_options.h"
-#include "client/run_record.h"
-#include "client/run_report.h"
 #include "client/units.h"
 #include "worker/dem/simulation.h"
 #include "worker/run/discharge.h"
+#include "worker/run/run_record.h"
+#include "worker/run/run_report.h"
 
 namespace {
 
@@ -47,19 +47,20 @@ int run_command(const siloflow::cli::RunOptions& options, int threads, bool json
     return 1;
   }
   progress.finish();
-  auto report = cli::run_report_json(spec, result);
+  auto summary = report::run_report_json(spec, result);
   if (store) {
-    const auto id = store->insert(cli::make_run_record(spec, result, report, cli::current_user()));
-    report["run_id"] = id;
-    report["store"] = store->path();
+    const auto id =
+        store->insert(report::make_run_record(spec, result, summary, report::current_user()));
+    summary["run_id"] = id;
+    summary["store"] = store->path();
     if (!quiet)
       std::fprintf(stderr, "stored as run %lld in %s\n", static_cast<long long>(id),
                    store->path().c_str());
   }
   if (json) {
-    std::cout << report.dump(2) << "\n";
+    std::cout << summary.dump(2) << "\n";
   } else {
-    std::cout << cli::run_report_text(spec, result);
+    std::cout << report::run_report_text(spec, result);
   }
   return result.end == run::DischargeEnd::kMeasured ? 0 : 1;
 }

@@ -1,4 +1,4 @@
-#include "client/run_record.h"
+#include "worker/run/run_record.h"
 
 #include <pwd.h>
 #include <unistd.h>
@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <map>
 
-namespace siloflow::cli {
+namespace siloflow::report {
 namespace {
 
 nlohmann::json canonical(const nlohmann::ordered_json& v) {
@@ -81,4 +81,4 @@ storage::RunRecord make_run_record(const run::DischargeSpec& spec, const run::Di
   return rec;
 }
 
-}  // namespace siloflow::cli
+}  // namespace siloflow::report

@@ -1,4 +1,4 @@
-#include "client/run_report.h"
+#include "worker/run/run_report.h"
 
 #include <cstdio>
 #include <sstream>
@@ -10,7 +10,7 @@
 #define SILOFLOW_ENGINE_VERSION "unknown"
 #endif
 
-namespace siloflow::cli {
+namespace siloflow::report {
 
 nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
                                        const run::DischargeResult& r) {
@@ -211,4 +211,4 @@ std::string run_report_text(const run::DischargeSpec& spec, const run::Discharge
   return o.str();
 }
 
-}  // namespace siloflow::cli
+}  // namespace siloflow::report

@@ -6,7 +6,7 @@
 
 #include "worker/run/discharge.h"
 
-namespace siloflow::cli {
+namespace siloflow::report {
 
 // Every resolved parameter (units in the key names), how settling and the discharge ended, the
 // flow rate with its blocks, and the run's cost.
@@ -15,4 +15,4 @@ nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
 
 std::string run_report_text(const run::DischargeSpec& spec, const run::DischargeResult& result);
 
-}  // namespace siloflow::cli
+}  // namespace siloflow::report

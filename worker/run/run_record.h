@@ -7,7 +7,7 @@
 #include "storage/run_store.h"
 #include "worker/run/discharge.h"
 
-namespace siloflow::cli {
+namespace siloflow::report {
 
 // Numbers rounded to 12 significant digits and keys sorted, so that 1 and 1.0, or 0.1 + 0.2 and
 // 0.3, are the same parameters.
@@ -19,4 +19,4 @@ storage::RunRecord make_run_record(const run::DischargeSpec& spec, const run::Di
 // The current user's name, for the owner column.
 std::string current_user();
 
-}  // namespace siloflow::cli
+}  // namespace siloflow::report
