@@ -55,7 +55,39 @@ CREATE TABLE profile_bins (
   PRIMARY KEY (run_id, bin)
 );
 )sql",
+    // 2: the job queue. Every submit is recorded (its request_id makes a retry idempotent) and
+    // points at the job doing the work; identical work shares one job.
+    R"sql(
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY,
+  job_key TEXT NOT NULL,
+  owner TEXT NOT NULL,
+  state TEXT NOT NULL,
+  priority INTEGER NOT NULL,
+  spec BLOB NOT NULL,
+  sweep_id TEXT NOT NULL DEFAULT '',
+  created_at TEXT NOT NULL,
+  updated_at TEXT NOT NULL,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  lease_id TEXT NOT NULL DEFAULT '',
+  worker_id TEXT NOT NULL DEFAULT '',
+  lease_expires_ms INTEGER NOT NULL DEFAULT 0,
+  run_id INTEGER REFERENCES runs (id),
+  message TEXT NOT NULL DEFAULT '',
+  checkpoint BLOB
+);
+CREATE INDEX jobs_by_state ON jobs (state, priority, id);
+CREATE INDEX jobs_by_job_key ON jobs (job_key, state);
+CREATE TABLE submissions (
+  request_id TEXT PRIMARY KEY,
+  job_id INTEGER NOT NULL REFERENCES jobs (id),
+  owner TEXT NOT NULL,
+  created_at TEXT NOT NULL
+);
+)sql",
 };
+
+}  // namespace
 
 std::string utc_now() {
   const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -65,6 +97,8 @@ std::string utc_now() {
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
 }
+
+namespace {
 
 double tolerance(double v) {
   return 1e-9 + 1e-6 * std::fabs(v);
@@ -127,8 +161,14 @@ void RunStore::migrate() {
 }
 
 std::int64_t RunStore::insert(RunRecord r) {
-  if (r.created_at.empty()) r.created_at = utc_now();
   Transaction t(db_);
+  const std::int64_t id = insert_within(std::move(r));
+  t.commit();
+  return id;
+}
+
+std::int64_t RunStore::insert_within(RunRecord r) {
+  if (r.created_at.empty()) r.created_at = utc_now();
   Statement s(db_.handle(),
               "INSERT INTO runs (job_key, created_at, owner, state, beta_deg, orifice_radius_cm, "
               "gap_over_d, wall_friction, width_cm, bead_count, seed, engine_version, "
@@ -161,7 +201,6 @@ std::int64_t RunStore::insert(RunRecord r) {
     bins.bind(1, id).bind(2, static_cast<std::int64_t>(k)).bind(3, p.x_over_r).bind(4, p.x_cm);
     bins.bind(5, p.phi).bind(6, p.vz_cm_s).bind(7, p.vx_cm_s).bind(8, std::int64_t{p.count}).run();
   }
-  t.commit();
   return id;
 }
 

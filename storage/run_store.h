@@ -12,7 +12,7 @@
 
 namespace siloflow::storage {
 
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 
 struct StoredBlock {
   int index;
@@ -62,16 +62,22 @@ class RunStore {
 
   // One transaction: the run, its blocks and its profile. Returns the new id.
   std::int64_t insert(RunRecord run);
+  // The same inside a transaction the caller holds.
+  std::int64_t insert_within(RunRecord run);
   // Runs in id order, without blocks and profiles (get() has them).
   std::vector<RunRecord> query(const RunQuery& q);
   std::optional<RunRecord> get(std::int64_t id);
   int schema_version();
   const std::string& path() const { return db_.path(); }
+  Database& database() { return db_; }
 
  private:
   void migrate();
   Database db_;
 };
+
+// Now, UTC, ISO 8601 to the second.
+std::string utc_now();
 
 // The per-user default location: $XDG_DATA_HOME/siloflow/runs.sqlite, else
 // ~/.local/share/siloflow/runs.sqlite. Creates the folder.

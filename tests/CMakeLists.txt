@@ -12,6 +12,7 @@ add_executable(unit_tests
   unit/exit_line_test.cc
   unit/units_test.cc
   unit/run_store_test.cc
+  unit/job_queue_test.cc
   unit/cli_errors_test.cc
   unit/cli_query_test.cc
 )

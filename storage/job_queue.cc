@@ -1,0 +1,244 @@
+#include "storage/job_queue.h"
+
+#include <sqlite3.h>
+
+namespace siloflow::storage {
+namespace {
+
+constexpr const char* kJobColumns =
+    "id, job_key, owner, state, priority, spec, sweep_id, created_at, updated_at, attempts, "
+    "lease_id, worker_id, lease_expires_ms, COALESCE(run_id, 0), message";
+
+JobRow read_job(const Statement& s) {
+  JobRow j;
+  j.id = s.integer(0);
+  j.job_key = s.text(1);
+  j.owner = s.text(2);
+  j.state = s.text(3);
+  j.priority = static_cast<int>(s.integer(4));
+  j.spec = s.text(5);
+  j.sweep_id = s.text(6);
+  j.created_at = s.text(7);
+  j.updated_at = s.text(8);
+  j.attempts = static_cast<int>(s.integer(9));
+  j.lease_id = s.text(10);
+  j.worker_id = s.text(11);
+  j.lease_expires_ms = s.integer(12);
+  j.run_id = s.integer(13);
+  j.message = s.text(14);
+  return j;
+}
+
+}  // namespace
+
+bool JobRow::terminal() const {
+  return state == "succeeded" || state == "failed" || state == "cancelled" || state == "clogged";
+}
+
+std::optional<JobRow> JobQueue::find(const std::string& where, const std::string& arg) {
+  Statement s(db_.handle(), std::string("SELECT ") + kJobColumns + " FROM jobs WHERE " + where);
+  s.bind(1, arg);
+  if (!s.step()) return std::nullopt;
+  return read_job(s);
+}
+
+std::optional<JobRow> JobQueue::get(std::int64_t id) {
+  Statement s(db_.handle(), std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1");
+  s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  return read_job(s);
+}
+
+std::optional<JobRow> JobQueue::by_lease(const std::string& lease_id) {
+  if (lease_id.empty()) return std::nullopt;
+  return find("lease_id = ?1", lease_id);
+}
+
+SubmitOutcome JobQueue::submit_within(const NewJob& n) {
+  auto record = [&](std::int64_t job_id) {
+    if (n.request_id.empty()) return;
+    Statement s(db_.handle(),
+                "INSERT INTO submissions (request_id, job_id, owner, created_at) "
+                "VALUES (?1, ?2, ?3, ?4)");
+    s.bind(1, n.request_id).bind(2, job_id).bind(3, n.owner).bind(4, utc_now()).run();
+  };
+  if (!n.request_id.empty()) {
+    Statement s(db_.handle(), "SELECT job_id FROM submissions WHERE request_id = ?1");
+    s.bind(1, n.request_id);
+    if (s.step()) return {*get(s.integer(0)), SubmitOutcome::How::kRetried};
+  }
+  if (!n.skip_cache) {
+    if (auto twin = find("job_key = ?1 AND state IN ('queued', 'leased', 'running') ORDER BY id",
+                         n.job_key)) {
+      record(twin->id);
+      return {*twin, SubmitOutcome::How::kAttached};
+    }
+    if (auto done = find("job_key = ?1 AND state = 'succeeded' ORDER BY id DESC", n.job_key)) {
+      record(done->id);
+      return {*done, SubmitOutcome::How::kCached};
+    }
+  }
+  const std::string now = utc_now();
+  Statement s(db_.handle(),
+              "INSERT INTO jobs (job_key, owner, state, priority, spec, sweep_id, created_at, "
+              "updated_at) VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?6)");
+  s.bind(1, n.job_key).bind(2, n.owner).bind(3, std::int64_t{n.priority});
+  s.bind(4, n.spec).bind(5, n.sweep_id).bind(6, now).run();
+  const std::int64_t id = db_.last_insert_id();
+  record(id);
+  return {*get(id), SubmitOutcome::How::kCreated};
+}
+
+SubmitOutcome JobQueue::submit(const NewJob& n) {
+  Transaction t(db_);
+  auto out = submit_within(n);
+  t.commit();
+  return out;
+}
+
+std::vector<SubmitOutcome> JobQueue::submit_all(const std::vector<NewJob>& jobs) {
+  Transaction t(db_);
+  std::vector<SubmitOutcome> out;
+  for (const auto& j : jobs) out.push_back(submit_within(j));
+  t.commit();
+  return out;
+}
+
+std::optional<JobRow> JobQueue::lease_next(const std::string& worker_id,
+                                           const std::string& lease_id, std::int64_t now_ms,
+                                           std::int64_t lease_ms) {
+  Transaction t(db_);
+  Statement pick(db_.handle(),
+                 "SELECT j.id FROM jobs j WHERE j.state = 'queued' ORDER BY j.priority DESC, "
+                 "(SELECT COUNT(*) FROM jobs r WHERE r.owner = j.owner AND r.state IN "
+                 "('leased', 'running')) ASC, j.id ASC LIMIT 1");
+  if (!pick.step()) return std::nullopt;
+  const std::int64_t id = pick.integer(0);
+  Statement s(db_.handle(),
+              "UPDATE jobs SET state = 'leased', lease_id = ?1, worker_id = ?2, "
+              "lease_expires_ms = ?3, attempts = attempts + 1, updated_at = ?4 WHERE id = ?5");
+  s.bind(1, lease_id).bind(2, worker_id).bind(3, now_ms + lease_ms).bind(4, utc_now()).bind(5, id);
+  s.run();
+  t.commit();
+  return get(id);
+}
+
+bool JobQueue::renew(const std::string& lease_id, std::int64_t now_ms, std::int64_t lease_ms) {
+  Statement s(db_.handle(),
+              "UPDATE jobs SET lease_expires_ms = ?1 WHERE lease_id = ?2 AND state IN "
+              "('leased', 'running')");
+  s.bind(1, now_ms + lease_ms).bind(2, lease_id).run();
+  return sqlite3_changes(db_.handle()) > 0;
+}
+
+void JobQueue::mark_running(const std::string& lease_id) {
+  Statement s(db_.handle(),
+              "UPDATE jobs SET state = 'running', updated_at = ?1 WHERE lease_id = ?2 AND "
+              "state = 'leased'");
+  s.bind(1, utc_now()).bind(2, lease_id).run();
+}
+
+std::vector<JobRow> JobQueue::expire(std::int64_t now_ms, int max_attempts) {
+  Transaction t(db_);
+  std::vector<JobRow> expired;
+  {
+    Statement s(db_.handle(), std::string("SELECT ") + kJobColumns +
+                                  " FROM jobs WHERE state IN ('leased', 'running') AND "
+                                  "lease_expires_ms < ?1");
+    s.bind(1, now_ms);
+    while (s.step()) expired.push_back(read_job(s));
+  }
+  for (auto& j : expired) {
+    const bool give_up = j.attempts >= max_attempts;
+    j.state = give_up ? "failed" : "queued";
+    j.message = give_up ? "its worker was lost " + std::to_string(j.attempts) +
+                              " times (lease expired); giving up"
+                        : "lease expired on worker " + j.worker_id + "; requeued";
+    Statement u(db_.handle(),
+                "UPDATE jobs SET state = ?1, message = ?2, lease_id = '', worker_id = '', "
+                "updated_at = ?3 WHERE id = ?4");
+    u.bind(1, j.state).bind(2, j.message).bind(3, utc_now()).bind(4, j.id).run();
+  }
+  t.commit();
+  return expired;
+}
+
+bool JobQueue::finish(const std::string& lease_id, const std::string& state, const RunRecord* run,
+                      const std::string& message) {
+  Transaction t(db_);
+  const auto job = find("lease_id = ?1 AND state IN ('leased', 'running')", lease_id);
+  if (!job) return false;
+  std::int64_t run_id = 0;
+  if (run) run_id = store_.insert_within(*run);
+  Statement s(db_.handle(),
+              "UPDATE jobs SET state = ?1, run_id = NULLIF(?2, 0), message = ?3, lease_id = '', "
+              "updated_at = ?4 WHERE id = ?5");
+  s.bind(1, state).bind(2, run_id).bind(3, message).bind(4, utc_now()).bind(5, job->id).run();
+  t.commit();
+  return true;
+}
+
+std::optional<JobRow> JobQueue::cancel(std::int64_t job_id) {
+  Transaction t(db_);
+  auto job = get(job_id);
+  if (!job) return std::nullopt;
+  if (!job->terminal()) {
+    // The lease stays until the worker has been told (cancelled_leases), then it is cleared.
+    Statement s(db_.handle(),
+                "UPDATE jobs SET state = 'cancelled', message = 'cancelled', updated_at = ?1 "
+                "WHERE id = ?2");
+    s.bind(1, utc_now()).bind(2, job_id).run();
+  }
+  t.commit();
+  return get(job_id);
+}
+
+void JobQueue::save_checkpoint(const std::string& lease_id, const std::string& bytes) {
+  Statement s(db_.handle(), "UPDATE jobs SET checkpoint = ?1 WHERE lease_id = ?2");
+  s.bind(1, bytes).bind(2, lease_id).run();
+}
+
+std::vector<JobRow> JobQueue::list(const JobFilter& f) {
+  std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id > ?1";
+  std::vector<std::string> args;
+  auto add = [&](const char* column, const std::optional<std::string>& v) {
+    if (!v) return;
+    args.push_back(*v);
+    sql += std::string(" AND ") + column + " = ?" + std::to_string(args.size() + 1);
+  };
+  add("state", f.state);
+  add("owner", f.owner);
+  add("sweep_id", f.sweep_id);
+  sql += " ORDER BY id LIMIT ?" + std::to_string(args.size() + 2);
+  Statement s(db_.handle(), sql);
+  s.bind(1, f.after_id);
+  for (std::size_t i = 0; i < args.size(); ++i) s.bind(static_cast<int>(i) + 2, args[i]);
+  s.bind(static_cast<int>(args.size()) + 2, std::int64_t{f.limit});
+  std::vector<JobRow> out;
+  while (s.step()) out.push_back(read_job(s));
+  return out;
+}
+
+std::vector<JobRow> JobQueue::cancelled_leases(const std::string& worker_id) {
+  Statement s(db_.handle(), std::string("SELECT ") + kJobColumns +
+                                " FROM jobs WHERE state = 'cancelled' AND worker_id = ?1 AND "
+                                "lease_id != ''");
+  s.bind(1, worker_id);
+  std::vector<JobRow> out;
+  while (s.step()) out.push_back(read_job(s));
+  return out;
+}
+
+void JobQueue::clear_lease(std::int64_t job_id) {
+  Statement s(db_.handle(), "UPDATE jobs SET lease_id = '', worker_id = '' WHERE id = ?1");
+  s.bind(1, job_id).run();
+}
+
+int JobQueue::queued_count(const std::string& owner) {
+  Statement s(db_.handle(), "SELECT COUNT(*) FROM jobs WHERE owner = ?1 AND state = 'queued'");
+  s.bind(1, owner);
+  s.step();
+  return static_cast<int>(s.integer(0));
+}
+
+}  // namespace siloflow::storage

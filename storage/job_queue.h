@@ -1,0 +1,91 @@
+// The durable job queue in the run store's file. States: queued → leased → running → succeeded |
+// failed | cancelled | clogged. Every change is one transaction, so a crash at any instant leaves
+// each job in one state and loses no finished run. The spec is opaque bytes here (the service
+// keeps a serialized siloflow.v1.JobSpec).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storage/run_store.h"
+
+namespace siloflow::storage {
+
+struct JobRow {
+  std::int64_t id = 0;
+  std::string job_key, owner, state;
+  int priority = 0;
+  std::string spec;
+  std::string sweep_id, created_at, updated_at;
+  int attempts = 0;
+  std::string lease_id, worker_id;
+  std::int64_t lease_expires_ms = 0;
+  std::int64_t run_id = 0;  // 0 until stored
+  std::string message;
+  bool terminal() const;
+};
+
+struct NewJob {
+  std::string request_id;  // empty: not idempotent
+  std::string job_key, owner;
+  int priority = 0;
+  std::string spec;
+  std::string sweep_id;
+  bool skip_cache = false;
+};
+
+struct SubmitOutcome {
+  JobRow job;
+  enum class How { kCreated, kRetried, kAttached, kCached } how;
+};
+
+struct JobFilter {
+  std::optional<std::string> state, owner, sweep_id;
+  std::int64_t after_id = 0;
+  int limit = 100;
+};
+
+class JobQueue {
+ public:
+  explicit JobQueue(RunStore& store) : store_(store), db_(store.database()) {}
+
+  // A retried request_id returns its job; a queued or running twin (same job_key) gets the new
+  // submitter attached; a succeeded twin answers unless skip_cache. Otherwise a new queued job.
+  SubmitOutcome submit(const NewJob& job);
+  // Several submits in one transaction (a sweep).
+  std::vector<SubmitOutcome> submit_all(const std::vector<NewJob>& jobs);
+
+  // The next job for a worker: highest priority, then the owner with the fewest jobs in flight,
+  // then the oldest. Its lease expires at now + lease_ms unless renewed.
+  std::optional<JobRow> lease_next(const std::string& worker_id, const std::string& lease_id,
+                                   std::int64_t now_ms, std::int64_t lease_ms);
+  // False when the lease is gone (expired and requeued, or the job was cancelled).
+  bool renew(const std::string& lease_id, std::int64_t now_ms, std::int64_t lease_ms);
+  void mark_running(const std::string& lease_id);
+  // Leases past their time: back to the queue, or failed after max_attempts leases.
+  std::vector<JobRow> expire(std::int64_t now_ms, int max_attempts);
+  // The run and the job's end in one transaction. False (and nothing written) if the lease is no
+  // longer the job's.
+  bool finish(const std::string& lease_id, const std::string& state, const RunRecord* run,
+              const std::string& message);
+  std::optional<JobRow> cancel(std::int64_t job_id);
+  void save_checkpoint(const std::string& lease_id, const std::string& bytes);
+
+  std::optional<JobRow> get(std::int64_t job_id);
+  std::optional<JobRow> by_lease(const std::string& lease_id);
+  std::vector<JobRow> list(const JobFilter& filter);
+  // Jobs cancelled while a worker held them: the worker must stop.
+  std::vector<JobRow> cancelled_leases(const std::string& worker_id);
+  void clear_lease(std::int64_t job_id);
+  int queued_count(const std::string& owner);
+
+ private:
+  SubmitOutcome submit_within(const NewJob& job);
+  std::optional<JobRow> find(const std::string& where, const std::string& arg);
+  RunStore& store_;
+  Database& db_;
+};
+
+}  // namespace siloflow::storage

@@ -1,0 +1,121 @@
+// The durable job queue: idempotent and deduplicated submits, leases, expiry, finishing with a run.
+#include "storage/job_queue.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+namespace siloflow::storage {
+namespace {
+
+class JobQueueTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = (std::filesystem::temp_directory_path() /
+             ("siloflow_jobs_" + std::to_string(getpid()) + "_" +
+              ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sqlite"))
+                .string();
+    std::filesystem::remove(path_);
+    store_ = std::make_unique<RunStore>(path_);
+    queue_ = std::make_unique<JobQueue>(*store_);
+  }
+  void TearDown() override {
+    queue_.reset();
+    store_.reset();
+    for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + s);
+  }
+  static NewJob job(const std::string& key, const std::string& owner = "ana",
+                    const std::string& request = "", int priority = 0) {
+    return {request, key, owner, priority, "spec-bytes", "", false};
+  }
+  std::string path_;
+  std::unique_ptr<RunStore> store_;
+  std::unique_ptr<JobQueue> queue_;
+};
+
+TEST_F(JobQueueTest, SameRequestIdIsOneJob) {
+  const auto a = queue_->submit(job("k1", "ana", "req-1"));
+  const auto b = queue_->submit(job("k1", "ana", "req-1"));
+  EXPECT_EQ(a.how, SubmitOutcome::How::kCreated);
+  EXPECT_EQ(b.how, SubmitOutcome::How::kRetried);
+  EXPECT_EQ(a.job.id, b.job.id);
+  EXPECT_EQ(queue_->list({}).size(), 1u);
+}
+
+TEST_F(JobQueueTest, IdenticalWorkAttachesWhileRunningAndIsCachedWhenDone) {
+  const auto first = queue_->submit(job("k1", "ana", "r1"));
+  const auto twin = queue_->submit(job("k1", "ben", "r2"));
+  EXPECT_EQ(twin.how, SubmitOutcome::How::kAttached);
+  EXPECT_EQ(twin.job.id, first.job.id);
+  const auto leased = queue_->lease_next("w1", "L1", 1000, 5000);
+  ASSERT_TRUE(leased);
+  RunRecord run;
+  run.job_key = "k1", run.owner = "ana", run.state = "measured", run.engine_version = "0.1.0";
+  run.parameters_json = "{}", run.result_json = "{}";
+  ASSERT_TRUE(queue_->finish("L1", "succeeded", &run, "measured"));
+  const auto cached = queue_->submit(job("k1", "cleo", "r3"));
+  EXPECT_EQ(cached.how, SubmitOutcome::How::kCached);
+  EXPECT_EQ(cached.job.id, first.job.id);
+  EXPECT_GT(cached.job.run_id, 0);
+  EXPECT_TRUE(store_->get(cached.job.run_id));
+  auto fresh = job("k1", "cleo", "r4");
+  fresh.skip_cache = true;
+  EXPECT_EQ(queue_->submit(fresh).how, SubmitOutcome::How::kCreated);
+}
+
+TEST_F(JobQueueTest, LeasesByPriorityThenFairlyAcrossOwners) {
+  queue_->submit(job("a1", "ana"));
+  queue_->submit(job("a2", "ana"));
+  queue_->submit(job("b1", "ben"));
+  queue_->submit(job("urgent", "cleo", "", 5));
+  EXPECT_EQ(queue_->lease_next("w", "L1", 0, 1000)->job_key, "urgent");
+  EXPECT_EQ(queue_->lease_next("w", "L2", 0, 1000)->job_key, "a1");
+  // ana has a job in flight and ben none: ben's goes next although a2 is older.
+  EXPECT_EQ(queue_->lease_next("w", "L3", 0, 1000)->job_key, "b1");
+  EXPECT_EQ(queue_->lease_next("w", "L4", 0, 1000)->job_key, "a2");
+  EXPECT_FALSE(queue_->lease_next("w", "L5", 0, 1000));
+}
+
+TEST_F(JobQueueTest, AnExpiredLeaseRequeuesUntilTheAttemptsRunOut) {
+  const auto id = queue_->submit(job("k")).job.id;
+  ASSERT_TRUE(queue_->lease_next("w1", "L1", 0, 1000));
+  EXPECT_TRUE(queue_->renew("L1", 500, 1000));  // now expires at 1500
+  EXPECT_TRUE(queue_->expire(1400, 2).empty());
+  ASSERT_EQ(queue_->expire(1600, 2).size(), 1u);
+  EXPECT_EQ(queue_->get(id)->state, "queued");
+  EXPECT_FALSE(queue_->renew("L1", 1700, 1000));  // the old lease is gone
+  EXPECT_FALSE(queue_->finish("L1", "succeeded", nullptr, ""));
+  ASSERT_TRUE(queue_->lease_next("w2", "L2", 2000, 1000));
+  queue_->expire(5000, 2);
+  const auto failed = queue_->get(id);
+  EXPECT_EQ(failed->state, "failed");
+  EXPECT_NE(failed->message.find("lost 2 times"), std::string::npos) << failed->message;
+}
+
+TEST_F(JobQueueTest, CancelTellsTheWorkerOnce) {
+  const auto id = queue_->submit(job("k")).job.id;
+  ASSERT_TRUE(queue_->lease_next("w1", "L1", 0, 1000));
+  queue_->mark_running("L1");
+  EXPECT_EQ(queue_->cancel(id)->state, "cancelled");
+  const auto tell = queue_->cancelled_leases("w1");
+  ASSERT_EQ(tell.size(), 1u);
+  EXPECT_EQ(tell[0].lease_id, "L1");
+  queue_->clear_lease(id);
+  EXPECT_TRUE(queue_->cancelled_leases("w1").empty());
+  EXPECT_FALSE(queue_->finish("L1", "succeeded", nullptr, ""));  // a late result is not taken
+  EXPECT_EQ(queue_->get(id)->state, "cancelled");
+}
+
+TEST_F(JobQueueTest, SurvivesReopening) {
+  const auto id = queue_->submit(job("k", "ana", "r")).job.id;
+  queue_.reset();
+  store_.reset();
+  RunStore store(path_);
+  JobQueue again(store);
+  EXPECT_EQ(again.get(id)->state, "queued");
+  EXPECT_EQ(again.submit(job("k", "ana", "r")).how, SubmitOutcome::How::kRetried);
+}
+
+}  // namespace
+}  // namespace siloflow::storage
