@@ -49,8 +49,7 @@ int run_command(const siloflow::cli::RunOptions& options, int threads, bool json
   progress.finish();
   auto summary = report::run_report_json(spec, result);
   if (store) {
-    const auto id =
-        store->insert(report::make_run_record(spec, result, summary, report::current_user()));
+    const auto id = store->insert(report::run_record_from_report(summary, report::current_user()));
     summary["run_id"] = id;
     summary["store"] = store->path();
     if (!quiet)

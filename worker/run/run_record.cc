@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <map>
 
+#include "worker/run/run_report.h"
+
 namespace siloflow::report {
 namespace {
 
@@ -42,42 +44,62 @@ std::string current_user() {
   return "unknown";
 }
 
-storage::RunRecord make_run_record(const run::DischargeSpec& spec, const run::DischargeResult& r,
-                                   const nlohmann::ordered_json& report, const std::string& owner) {
+std::string job_key(const std::string& engine_version, std::uint64_t seed,
+                    const nlohmann::ordered_json& parameters) {
+  return storage::fingerprint(engine_version + "|" + std::to_string(seed) + "|" +
+                              canonical_parameters(parameters));
+}
+
+std::string job_key(const run::DischargeSpec& spec) {
+  return job_key(SILOFLOW_ENGINE_VERSION, spec.simulation.seed, resolved_parameters(spec));
+}
+
+storage::RunRecord run_record_from_report(const nlohmann::ordered_json& j,
+                                          const std::string& owner) {
+  auto optional = [](const nlohmann::ordered_json& v) -> std::optional<double> {
+    if (v.is_null()) return std::nullopt;
+    return v.get<double>();
+  };
   storage::RunRecord rec;
-  rec.parameters_json = canonical_parameters(report.at("parameters"));
-  rec.engine_version = report.at("engine_version").get<std::string>();
-  rec.seed = spec.simulation.seed;
-  rec.job_key = storage::fingerprint(rec.engine_version + "|" + std::to_string(rec.seed) + "|" +
-                                     rec.parameters_json);
+  const auto& p = j.at("parameters");
+  rec.parameters_json = canonical_parameters(p);
+  rec.engine_version = j.at("engine_version").get<std::string>();
+  rec.seed = j.at("seed").get<std::uint64_t>();
+  rec.job_key = job_key(rec.engine_version, rec.seed, p);
   rec.owner = owner;
-  rec.state = run::to_string(r.end);
-  const auto& s = spec.simulation.silo;
-  rec.beta_deg = s.hopper_angle_deg;
-  rec.orifice_radius_cm = s.orifice_radius_cm;
-  rec.gap_over_d = s.gap_over_d;
-  rec.wall_friction = spec.simulation.material.plate_friction;
-  rec.width_cm = s.width_cm;
-  rec.bead_count = r.beads_initial;
-  if (!r.flow.blocks.empty()) {
-    rec.flow_rate_beads_per_s = r.flow.mean_beads_per_s;
-    rec.flow_rate_std_beads_per_s = r.flow.std_beads_per_s;
+  rec.state = j.at("discharge").at("ended_by").get<std::string>();
+  rec.beta_deg = p.at("hopper_angle_deg").get<double>();
+  rec.orifice_radius_cm = p.at("orifice_radius_cm").get<double>();
+  rec.gap_over_d = p.at("gap_over_d").get<double>();
+  rec.wall_friction = p.at("plate_friction").get<double>();
+  rec.width_cm = p.at("width_cm").get<double>();
+  rec.bead_count = j.at("beads_initial").get<std::int64_t>();
+  const auto& flow = j.at("flow_rate");
+  const auto& blocks = flow.at("blocks");
+  const auto& windows = flow.at("block_windows_s");
+  if (!blocks.empty()) {
+    rec.flow_rate_beads_per_s = flow.at("mean_beads_per_s").get<double>();
+    rec.flow_rate_std_beads_per_s = flow.at("std_beads_per_s").get<double>();
   }
-  if (r.velocity_fit)
-    rec.a = r.velocity_fit->exponent.value, rec.v_c_cm_s = r.velocity_fit->centre.value;
-  if (r.solid_fraction_fit) {
-    rec.b = r.solid_fraction_fit->exponent.value;
-    rec.phi_c = r.solid_fraction_fit->centre.value;
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    rec.blocks.push_back({static_cast<int>(k), windows[k][0].get<double>(),
+                          windows[k][1].get<double>(), blocks[k].get<double>()});
   }
-  rec.result_json = report.dump();
-  for (const auto& b : r.flow.blocks) {
-    rec.blocks.push_back({b.index, b.t_start_s, b.t_end_s, b.rate_beads_per_s});
+  const auto& fit = j.at("fit");
+  auto value = [&](const char* key) {
+    return fit.at(key).is_null() ? std::nullopt : optional(fit.at(key).at("value"));
+  };
+  rec.a = value("a");
+  rec.b = value("b");
+  rec.phi_c = value("phi_c");
+  rec.v_c_cm_s = value("v_c");
+  const auto& pr = j.at("profiles");
+  for (std::size_t k = 0; k < pr.at("x_cm").size(); ++k) {
+    rec.profile.push_back({pr["x_over_r"][k].get<double>(), pr["x_cm"][k].get<double>(),
+                           pr["phi"][k].get<double>(), pr["vz_cm_s"][k].get<double>(),
+                           pr["vx_cm_s"][k].get<double>(), pr["counts"][k].get<int>()});
   }
-  const auto& p = r.profiles;
-  for (std::size_t k = 0; k < p.x_cm.size(); ++k) {
-    rec.profile.push_back(
-        {p.x_over_r[k], p.x_cm[k], p.phi[k], p.vz_cm_s[k], p.vx_cm_s[k], p.counts[k]});
-  }
+  rec.result_json = j.dump();
   return rec;
 }
 

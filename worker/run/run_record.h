@@ -13,8 +13,15 @@ namespace siloflow::report {
 // 0.3, are the same parameters.
 std::string canonical_parameters(const nlohmann::ordered_json& parameters);
 
-storage::RunRecord make_run_record(const run::DischargeSpec& spec, const run::DischargeResult& r,
-                                   const nlohmann::ordered_json& report, const std::string& owner);
+// fingerprint(engine version | seed | canonical parameters): identical work has one key.
+std::string job_key(const std::string& engine_version, std::uint64_t seed,
+                    const nlohmann::ordered_json& parameters);
+std::string job_key(const run::DischargeSpec& spec);  // this engine's
+
+// The record of a finished run, from its report alone (the worker sends the report, the server
+// stores it; the embedded run does the same in-process).
+storage::RunRecord run_record_from_report(const nlohmann::ordered_json& report,
+                                          const std::string& owner);
 
 // The current user's name, for the owner column.
 std::string current_user();

@@ -12,11 +12,11 @@
 
 namespace siloflow::report {
 
-nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
-                                       const run::DischargeResult& r) {
+nlohmann::ordered_json resolved_parameters(const run::DischargeSpec& spec) {
   const auto& m = spec.simulation.material;
   const auto& s = spec.simulation.silo;
   const auto& n = spec.simulation.numerics;
+  const auto c = dem::derive_contact_constants(m);
   nlohmann::ordered_json p;
   p["width_cm"] = s.width_cm;
   p["orifice_radius_cm"] = s.orifice_radius_cm;
@@ -27,19 +27,19 @@ nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
   p["friction"] = m.friction;
   p["diameter_cm"] = m.diameter_cm;
   p["density_g_cm3"] = m.density_g_cm3;
-  p["bead_mass_g"] = dem::derive_contact_constants(m).mass_g;
+  p["bead_mass_g"] = c.mass_g;
   p["normal_stiffness_g_s2"] = m.normal_stiffness_g_s2;
   p["restitution"] = m.restitution;
   p["tangential_stiffness_ratio"] = m.tangential_stiffness_ratio;
   p["damping_ratio"] = m.damping_ratio;
-  p["normal_damping_g_s"] = dem::derive_contact_constants(m).gamma_n_g_s;
-  p["collision_time_s"] = dem::collision_time_s(m);
-  p["time_step_s"] = r.time_step_s;
+  p["normal_damping_g_s"] = c.gamma_n_g_s;
+  p["collision_time_s"] = c.collision_time_s;
+  p["time_step_s"] = dem::resolved_time_step_s(spec.simulation);
   p["skin_over_d"] = n.skin_over_d;
   p["max_overlap_over_d"] = n.max_overlap_over_d;
   p["removal_depth_over_d"] = n.removal_depth_over_d;
   p["reinject"] = n.reinject;
-  p["bead_count"] = r.beads_initial;
+  p["bead_count"] = spec.fill.fill_height_cm > 0.0 ? 0 : spec.fill.bead_count;
   p["fill_height_cm"] = spec.fill.fill_height_cm;
   p["fill_spacing_over_d"] = spec.fill.spacing_over_d;
   p["fill_speed_cm_s"] = spec.fill.speed_cm_s;
@@ -50,12 +50,22 @@ nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
   p["beads_per_block"] = spec.flow.beads_per_block;
   p["skip_blocks"] = spec.flow.skip_blocks;
   p["blocks"] = spec.flow.blocks;
+  p["profile_bins"] = spec.profiles.velocity_bins;
+  p["occupancy_bins"] = spec.profiles.occupancy_bins;
+  p["frame_interval_s"] = spec.profiles.frame_interval_s;
+  return p;
+}
+
+nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
+                                       const run::DischargeResult& r) {
+  const nlohmann::ordered_json p = resolved_parameters(spec);
 
   nlohmann::ordered_json j;
   j["engine_version"] = SILOFLOW_ENGINE_VERSION;
   j["seed"] = spec.simulation.seed;
   j["threads"] = r.threads;
   j["parameters"] = p;
+  j["beads_initial"] = r.beads_initial;
   j["settling"] = {{"ended_by", run::to_string(r.settle_end)},
                    {"time_s", r.settle_time_s},
                    {"kinetic_energy_per_bead_erg", r.settle_kinetic_energy_per_bead_erg}};

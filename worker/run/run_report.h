@@ -8,6 +8,9 @@
 
 namespace siloflow::report {
 
+// Every parameter of the run, defaults resolved, units in the key names: what identifies the work.
+nlohmann::ordered_json resolved_parameters(const run::DischargeSpec& spec);
+
 // Every resolved parameter (units in the key names), how settling and the discharge ended, the
 // flow rate with its blocks, and the run's cost.
 nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
