@@ -41,11 +41,13 @@ set(SILOFLOW_ENGINE_VERSION "${PROJECT_VERSION}")
 # Part of every job key: identical work is only identical for the same engine.
 add_compile_definitions(SILOFLOW_ENGINE_VERSION="${SILOFLOW_ENGINE_VERSION}")
 
-add_subdirectory(proto)
 add_subdirectory(storage)
 add_subdirectory(worker/dem)
 add_subdirectory(worker/measure)
 add_subdirectory(worker/run)
+add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(worker)
 add_subdirectory(client)
 
 if(SILOFLOW_BUILD_TESTS)

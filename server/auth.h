@@ -1,0 +1,40 @@
+// Bearer tokens from a tokens file: one `TOKEN USER ROLE` per line, ROLE one of user, admin,
+// worker; `#` starts a comment. Users (and admins) call the client API, workers the worker API.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <map>
+#include <optional>
+#include <string>
+
+namespace siloflow::server {
+
+enum class Role { kUser, kAdmin, kWorker };
+
+struct Identity {
+  std::string user;
+  Role role;
+};
+
+class TokenTable {
+ public:
+  // Throws std::runtime_error naming the file and line of a malformed entry.
+  static TokenTable load(const std::string& path);
+  std::optional<Identity> find(const std::string& token) const;
+  std::size_t size() const { return tokens_.size(); }
+
+ private:
+  std::map<std::string, Identity> tokens_;
+};
+
+// The caller's identity, or the status to refuse it with: UNAUTHENTICATED without a valid bearer
+// token, PERMISSION_DENIED when its role may not make this call.
+struct AuthResult {
+  std::optional<Identity> identity;
+  grpc::Status status;
+};
+AuthResult authorize(const TokenTable& tokens, const grpc::CallbackServerContext* context,
+                     bool worker_call);
+
+}  // namespace siloflow::server

@@ -1,0 +1,176 @@
+// siloflowd: the lab's server. Clients submit and watch jobs and query runs; workers lease jobs
+// and upload results; everything lives in one SQLite file.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <toml++/toml.h>
+#include <vector>
+
+#include "server/service.h"
+
+namespace {
+
+struct Options {
+  std::string listen = "127.0.0.1:7421";
+  std::string db, tokens, config, tls_cert, tls_key;
+  int local_workers = 0;
+  int worker_threads = 1;
+  siloflow::server::ServiceConfig service;
+};
+
+// Values from the TOML config file; command-line flags given explicitly win.
+void apply_config(Options& o, const CLI::App& app) {
+  if (o.config.empty()) return;
+  const toml::table t = toml::parse_file(o.config);
+  auto take = [&](const char* key, const char* flag, auto& target) {
+    using T = std::decay_t<decltype(target)>;
+    if (app.count(flag) > 0) return;
+    if (auto v = t[key].value<T>()) target = *v;
+  };
+  take("listen", "--listen", o.listen);
+  take("db", "--db", o.db);
+  take("tokens", "--tokens", o.tokens);
+  take("local_workers", "--local-workers", o.local_workers);
+  take("tls_cert", "--tls-cert", o.tls_cert);
+  take("tls_key", "--tls-key", o.tls_key);
+  take("lease_grace_ms", "--lease-grace-ms", o.service.lease_grace_ms);
+  take("sync_interval_ms", "--sync-interval-ms", o.service.sync_interval_ms);
+  take("max_attempts", "--max-attempts", o.service.max_attempts);
+  take("max_queued_per_owner", "--max-queued", o.service.max_queued_per_owner);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Local workers are ordinary siloflow-worker processes beside this binary.
+std::vector<pid_t> start_local_workers(const Options& o, const std::string& address,
+                                       const std::string& self, const std::string& worker_token) {
+  std::vector<pid_t> pids;
+  const std::string exe = (std::filesystem::path(self).parent_path().parent_path() / "worker" /
+                           "siloflow-worker")
+                              .string();
+  for (int i = 0; i < o.local_workers; ++i) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      setenv("SILOFLOW_TOKEN", worker_token.c_str(), 1);
+      const std::string threads = std::to_string(o.worker_threads);
+      execl(exe.c_str(), exe.c_str(), "--server", address.c_str(), "--threads", threads.c_str(),
+            static_cast<char*>(nullptr));
+      std::fprintf(stderr, "siloflowd: cannot start %s: %s\n", exe.c_str(), std::strerror(errno));
+      _exit(127);
+    }
+    pids.push_back(pid);
+  }
+  return pids;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"siloflowd: the siloflow server (job queue, workers' leases, run store)"};
+  app.add_option("--listen", o.listen, "HOST:PORT to listen on (port 0: any free port)");
+  app.add_option("--db", o.db, "The SQLite store")->required();
+  app.add_option("--tokens", o.tokens, "Tokens file: TOKEN USER ROLE per line")->required();
+  app.add_option("--config", o.config, "TOML config; flags override it");
+  app.add_option("--local-workers", o.local_workers, "Start this many workers on this host");
+  app.add_option("--worker-threads", o.worker_threads, "Threads of each local worker");
+  app.add_option("--tls-cert", o.tls_cert, "PEM certificate: serve TLS (with --tls-key)");
+  app.add_option("--tls-key", o.tls_key, "PEM private key");
+  app.add_option("--lease-grace-ms", o.service.lease_grace_ms,
+                 "A worker later than its next sync by this loses its lease");
+  app.add_option("--sync-interval-ms", o.service.sync_interval_ms, "Workers sync this often");
+  app.add_option("--max-attempts", o.service.max_attempts, "Leases before a job fails");
+  app.add_option("--max-queued", o.service.max_queued_per_owner, "Queued jobs per owner");
+  try {
+    app.parse(argc, argv);
+    apply_config(o, app);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "siloflowd: %s\n", e.what());
+    return 2;
+  }
+
+  // SIGTERM and SIGINT end the server cleanly: block them here, wait for them on a thread.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  std::unique_ptr<siloflow::server::SiloflowState> state;
+  try {
+    state = std::make_unique<siloflow::server::SiloflowState>(
+        o.db, siloflow::server::TokenTable::load(o.tokens), o.service);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "siloflowd: %s\n", e.what());
+    return 2;
+  }
+  siloflow::server::ClientService client(*state);
+  siloflow::server::WorkerService worker(*state);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (!o.tls_cert.empty() || !o.tls_key.empty()) {
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({read_file(o.tls_key), read_file(o.tls_cert)});
+    credentials = grpc::SslServerCredentials(ssl);
+  }
+  int port = 0;
+  builder.AddListeningPort(o.listen, credentials, &port);
+  builder.RegisterService(&client);
+  builder.RegisterService(&worker);
+  auto server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    std::fprintf(stderr, "siloflowd: cannot listen on %s\n", o.listen.c_str());
+    return 1;
+  }
+  const std::string host = o.listen.substr(0, o.listen.rfind(':'));
+  const std::string address = host + ":" + std::to_string(port);
+  spdlog::info("siloflowd listening on {} (store {})", address, o.db);
+
+  std::vector<pid_t> workers;
+  if (o.local_workers > 0) {
+    std::string worker_token;
+    std::ifstream in(o.tokens);
+    for (std::string t, u, r; in >> t >> u >> r;) {
+      if (t[0] != '#' && r == "worker") {
+        worker_token = t;
+        break;
+      }
+    }
+    if (worker_token.empty()) {
+      spdlog::error("--local-workers needs a worker token in {}", o.tokens);
+    } else {
+      workers = start_local_workers(o, address, argv[0], worker_token);
+      spdlog::info("started {} local worker(s)", workers.size());
+    }
+  }
+
+  int signal = 0;
+  sigwait(&stop_signals, &signal);
+  spdlog::info("siloflowd stopping (signal {})", signal);
+  for (pid_t pid : workers) kill(pid, SIGTERM);
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  state.reset();  // the store thread finishes its queued writes
+  for (pid_t pid : workers) waitpid(pid, nullptr, 0);
+  spdlog::info("siloflowd stopped");
+  return 0;
+}

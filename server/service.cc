@@ -1,0 +1,769 @@
+#include "server/service.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <deque>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "proto/spec_convert.h"
+#include "worker/measure/cross_run_fit.h"
+#include "worker/run/run_record.h"
+
+namespace siloflow::server {
+namespace {
+
+v1::JobState state_enum(const std::string& s) {
+  if (s == "queued") return v1::JOB_STATE_QUEUED;
+  if (s == "leased") return v1::JOB_STATE_LEASED;
+  if (s == "running") return v1::JOB_STATE_RUNNING;
+  if (s == "succeeded") return v1::JOB_STATE_SUCCEEDED;
+  if (s == "failed") return v1::JOB_STATE_FAILED;
+  if (s == "cancelled") return v1::JOB_STATE_CANCELLED;
+  if (s == "clogged") return v1::JOB_STATE_CLOGGED;
+  return v1::JOB_STATE_UNSPECIFIED;
+}
+
+std::string state_name(v1::JobState s) {
+  switch (s) {
+    case v1::JOB_STATE_QUEUED: return "queued";
+    case v1::JOB_STATE_LEASED: return "leased";
+    case v1::JOB_STATE_RUNNING: return "running";
+    case v1::JOB_STATE_SUCCEEDED: return "succeeded";
+    case v1::JOB_STATE_FAILED: return "failed";
+    case v1::JOB_STATE_CANCELLED: return "cancelled";
+    case v1::JOB_STATE_CLOGGED: return "clogged";
+    default: return "";
+  }
+}
+
+std::optional<std::int64_t> parse_id(const std::string& text) {
+  if (text.empty() || text.size() > 18) return std::nullopt;
+  for (char c : text) {
+    if (c < '0' || c > '9') return std::nullopt;
+  }
+  return std::stoll(text);
+}
+
+std::string random_id() {
+  static thread_local std::mt19937_64 gen{std::random_device{}()};
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(gen()));
+  return buf;
+}
+
+grpc::Status invalid(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+// Validates the spec as the engine would; the message names the field, the range and the value.
+grpc::Status check_spec(const v1::JobSpec& spec, const ServiceConfig& config) {
+  const auto ds = api::to_discharge_spec(spec);
+  const auto errors = run::validate(ds);
+  if (!errors.empty()) return invalid(errors.front().message());
+  if (spec.has_threads() && (spec.threads() < 1 || spec.threads() > 256)) {
+    return invalid("threads must be in [1, 256], got " + std::to_string(spec.threads()));
+  }
+  const double bead_seconds = static_cast<double>(ds.fill.bead_count) * ds.limits.max_time_s;
+  if (ds.fill.fill_height_cm <= 0.0 && bead_seconds > config.max_bead_seconds) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "bead_count x max_discharge_time_s = " + std::to_string(bead_seconds) +
+                            " bead-seconds exceeds this server's limit of " +
+                            std::to_string(config.max_bead_seconds));
+  }
+  return grpc::Status::OK;
+}
+
+v1::FitValue fit_value(const nlohmann::json& v) {
+  v1::FitValue f;
+  f.set_value(v.at("value").get<double>());
+  f.set_error(v.at("error").get<double>());
+  return f;
+}
+
+v1::RunResult run_result(const storage::RunRecord& r) {
+  v1::RunResult out;
+  out.set_run_id(r.id);
+  out.set_job_key(r.job_key);
+  out.set_state(r.state);
+  out.set_flow_rate_mean_beads_per_s(r.flow_rate_beads_per_s.value_or(0.0));
+  out.set_flow_rate_std_beads_per_s(r.flow_rate_std_beads_per_s.value_or(0.0));
+  for (const auto& b : r.blocks) {
+    auto* block = out.add_blocks();
+    block->set_index(b.index);
+    block->set_t_start_s(b.t_start_s);
+    block->set_t_end_s(b.t_end_s);
+    block->set_rate_beads_per_s(b.rate_beads_per_s);
+  }
+  const auto report = nlohmann::json::parse(r.result_json, nullptr, false);
+  if (!report.is_discarded() && report.contains("fit")) {
+    const auto& fit = report["fit"];
+    if (!fit["a"].is_null()) *out.mutable_a() = fit_value(fit["a"]);
+    if (!fit["b"].is_null()) *out.mutable_b() = fit_value(fit["b"]);
+    if (!fit["phi_c"].is_null()) *out.mutable_phi_c() = fit_value(fit["phi_c"]);
+    if (!fit["v_c"].is_null()) *out.mutable_v_c_cm_s() = fit_value(fit["v_c"]);
+    if (report.contains("flow_rate")) {
+      out.set_flow_rate_mass_g_per_s(report["flow_rate"].value("mass_g_per_s", 0.0));
+    }
+  }
+  out.set_report_json(r.result_json);
+  return out;
+}
+
+storage::RunQuery run_query(const v1::QueryRunsRequest& q) {
+  storage::RunQuery out;
+  auto range = [](bool has, const v1::Range& r) -> std::optional<storage::Range> {
+    if (!has) return std::nullopt;
+    return storage::Range{r.lo(), r.hi()};
+  };
+  out.beta_deg = range(q.has_hopper_angle_deg(), q.hopper_angle_deg());
+  out.orifice_radius_cm = range(q.has_orifice_radius_cm(), q.orifice_radius_cm());
+  out.gap_over_d = range(q.has_gap_over_d(), q.gap_over_d());
+  out.wall_friction = range(q.has_plate_friction(), q.plate_friction());
+  if (q.has_state()) out.state = q.state();
+  if (q.has_owner()) out.owner = q.owner();
+  out.after_id = parse_id(q.page_token()).value_or(0);
+  out.limit = q.page_size() > 0 ? std::min(q.page_size(), 1000) : 1000;
+  return out;
+}
+
+}  // namespace
+
+// --- Watch ----------------------------------------------------------------------------------
+
+// Streams one job's events. Pushed to from the executor thread; written on gRPC's. A slow reader
+// is buffered; past kMaxQueued the oldest progress events are dropped (coalesced), never blocks.
+class WatchReactor : public grpc::ServerWriteReactor<v1::JobEvent> {
+ public:
+  WatchReactor(SiloflowState& s, std::int64_t job_id) : s_(s), job_id_(job_id) {}
+
+  void push(const v1::JobEvent& e, bool last) {
+    std::lock_guard lock(mutex_);
+    if (finished_) return;
+    if (queue_.size() >= kMaxQueued && e.has_progress()) {
+      for (auto it = queue_.begin(); it != queue_.end(); ++it) {
+        if (it->has_progress()) {
+          queue_.erase(it);
+          break;
+        }
+      }
+    }
+    queue_.push_back(e);
+    finish_after_queue_ = finish_after_queue_ || last;
+    if (!writing_) write_next();
+  }
+  void fail(const grpc::Status& status) {
+    std::lock_guard lock(mutex_);
+    if (finished_) return;
+    finished_ = true;
+    Finish(status);
+  }
+  void OnWriteDone(bool ok) override {
+    std::lock_guard lock(mutex_);
+    writing_ = false;
+    if (!ok) {
+      if (!finished_) finished_ = true, Finish(grpc::Status::CANCELLED);
+      return;
+    }
+    write_next();
+  }
+  void OnCancel() override {
+    std::lock_guard lock(mutex_);
+    if (!finished_) finished_ = true, Finish(grpc::Status::CANCELLED);
+  }
+  void OnDone() override {
+    SiloflowState* s = &s_;
+    const std::int64_t id = job_id_;
+    s->executor().post([s, id, self = this] {
+      s->unwatch(id, self);
+      delete self;
+    });
+  }
+
+ private:
+  static constexpr std::size_t kMaxQueued = 256;
+  void write_next() {  // mutex held
+    if (finished_) return;
+    if (queue_.empty()) {
+      if (finish_after_queue_) finished_ = true, Finish(grpc::Status::OK);
+      return;
+    }
+    current_ = std::move(queue_.front());
+    queue_.pop_front();
+    writing_ = true;
+    StartWrite(&current_);
+  }
+  SiloflowState& s_;
+  std::int64_t job_id_;
+  std::mutex mutex_;
+  std::deque<v1::JobEvent> queue_;
+  v1::JobEvent current_;
+  bool writing_ = false, finish_after_queue_ = false, finished_ = false;
+};
+
+// An idle worker's Synchronize, held until work arrives or the long-poll time passes.
+class SyncPoll {
+ public:
+  grpc::ServerUnaryReactor* reactor;
+  v1::SyncResponse* response;
+  std::string worker_id;
+  std::int64_t deadline_ms;
+};
+
+// --- state ----------------------------------------------------------------------------------
+
+SiloflowState::SiloflowState(const std::string& db_path, TokenTable tokens, ServiceConfig config)
+    : tokens_(std::move(tokens)), config_(config), store_(db_path), queue_(store_) {
+  executor_ = std::make_unique<Executor>([this] { tick(); }, std::chrono::milliseconds(100));
+}
+
+SiloflowState::~SiloflowState() { executor_.reset(); }
+
+std::int64_t SiloflowState::now_ms() const {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+v1::Job SiloflowState::to_proto(const storage::JobRow& row) {
+  v1::Job j;
+  j.set_job_id(std::to_string(row.id));
+  j.set_job_key(row.job_key);
+  j.set_owner(row.owner);
+  j.set_state(state_enum(row.state));
+  j.set_priority(row.priority);
+  j.mutable_spec()->ParseFromString(row.spec);
+  j.set_created_at(row.created_at);
+  j.set_updated_at(row.updated_at);
+  j.set_run_id(row.run_id);
+  j.set_message(row.message);
+  j.set_sweep_id(row.sweep_id);
+  j.set_attempts(row.attempts);
+  return j;
+}
+
+void SiloflowState::publish(std::int64_t job_id, v1::JobEvent event) {
+  event.set_job_id(std::to_string(job_id));
+  event.set_sequence(++sequence_[job_id]);
+  const auto it = watchers_.find(job_id);
+  if (it == watchers_.end()) return;
+  const bool last = event.has_result() || (event.has_state() && event.state().state() >= 5);
+  for (auto* w : it->second) w->push(event, last);
+}
+
+void SiloflowState::publish_state(const storage::JobRow& row) {
+  spdlog::info("job {} {} (owner {}, key {}{}{})", row.id, row.state, row.owner, row.job_key,
+               row.message.empty() ? "" : ": ", row.message);
+  v1::JobEvent e;
+  *e.mutable_state() = to_proto(row);
+  if (row.terminal() && row.run_id > 0) {
+    // The state first, then the result, which ends the watch.
+    v1::JobEvent state_only = e;
+    const auto it = watchers_.find(row.id);
+    state_only.set_job_id(std::to_string(row.id));
+    state_only.set_sequence(++sequence_[row.id]);
+    if (it != watchers_.end()) {
+      for (auto* w : it->second) w->push(state_only, false);
+    }
+    if (const auto run = store_.get(row.run_id)) {
+      v1::JobEvent result;
+      *result.mutable_result() = run_result(*run);
+      publish(row.id, result);
+      return;
+    }
+  }
+  publish(row.id, e);
+}
+
+void SiloflowState::watch(std::int64_t job_id, WatchReactor* w) { watchers_[job_id].insert(w); }
+
+void SiloflowState::unwatch(std::int64_t job_id, WatchReactor* w) {
+  const auto it = watchers_.find(job_id);
+  if (it == watchers_.end()) return;
+  it->second.erase(w);
+  if (it->second.empty()) watchers_.erase(it);
+}
+
+bool SiloflowState::lease_for(const std::string& worker_id, v1::SyncResponse* response) {
+  const std::string lease_id = random_id();
+  const auto job = queue_.lease_next(worker_id, lease_id, now_ms(),
+                                     config_.sync_interval_ms + config_.lease_grace_ms);
+  if (!job) return false;
+  auto* ex = response->add_execute();
+  ex->mutable_lease()->set_lease_id(lease_id);
+  ex->mutable_lease()->set_job_id(std::to_string(job->id));
+  ex->mutable_spec()->ParseFromString(job->spec);
+  publish_state(*job);
+  return true;
+}
+
+void SiloflowState::add_poll(SyncPoll* poll) { polls_.push_back(poll); }
+
+void SiloflowState::serve_polls(bool only_expired) {
+  const std::int64_t now = now_ms();
+  std::vector<SyncPoll*> keep;
+  for (SyncPoll* p : polls_) {
+    const bool got = !only_expired && lease_for(p->worker_id, p->response);
+    if (got || now >= p->deadline_ms) {
+      p->reactor->Finish(grpc::Status::OK);
+      delete p;
+    } else {
+      keep.push_back(p);
+    }
+  }
+  polls_.swap(keep);
+}
+
+void SiloflowState::tick() {
+  for (const auto& job : queue_.expire(now_ms(), config_.max_attempts)) {
+    publish_state(*queue_.get(job.id));
+  }
+  serve_polls(false);
+}
+
+// --- client API -----------------------------------------------------------------------------
+
+#define SILOFLOW_AUTHORIZE(worker_call)                                   \
+  auto* reactor = ctx->DefaultReactor();                                  \
+  const AuthResult auth = authorize(s_.tokens(), ctx, worker_call);       \
+  if (!auth.identity) {                                                   \
+    reactor->Finish(auth.status);                                         \
+    return reactor;                                                       \
+  }                                                                       \
+  const Identity who = *auth.identity
+
+grpc::ServerUnaryReactor* ClientService::Submit(grpc::CallbackServerContext* ctx,
+                                                const v1::SubmitRequest* req, v1::Job* resp) {
+  SILOFLOW_AUTHORIZE(false);
+  if (const auto status = check_spec(req->spec(), s_.config()); !status.ok()) {
+    reactor->Finish(status);
+    return reactor;
+  }
+  s_.executor().post([this, req, resp, reactor, who] {
+    if (s_.queue().queued_count(who.user) >= s_.config().max_queued_per_owner) {
+      reactor->Finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                                   who.user + " already has " +
+                                       std::to_string(s_.config().max_queued_per_owner) +
+                                       " queued jobs, this server's limit"));
+      return;
+    }
+    storage::NewJob job;
+    job.request_id = req->request_id();
+    job.job_key = report::job_key(api::to_discharge_spec(req->spec()));
+    job.owner = who.user;
+    job.priority = req->priority();
+    job.spec = req->spec().SerializeAsString();
+    job.skip_cache = req->skip_cache();
+    const auto out = s_.queue().submit(job);
+    if (out.how == storage::SubmitOutcome::How::kCreated) {
+      s_.publish_state(out.job);
+      s_.serve_polls(false);
+    }
+    *resp = s_.to_proto(out.job);
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext* ctx,
+                                                     const v1::SweepRequest* req,
+                                                     v1::Sweep* resp) {
+  SILOFLOW_AUTHORIZE(false);
+  // The Cartesian product; an empty list keeps the base value.
+  auto values = [](const google::protobuf::RepeatedField<double>& list) {
+    return list.empty() ? std::vector<std::optional<double>>{std::nullopt}
+                        : std::vector<std::optional<double>>(list.begin(), list.end());
+  };
+  std::vector<v1::JobSpec> specs;
+  const auto seeds = req->seeds().empty()
+                         ? std::vector<std::optional<std::uint64_t>>{std::nullopt}
+                         : std::vector<std::optional<std::uint64_t>>(req->seeds().begin(),
+                                                                     req->seeds().end());
+  for (const auto& beta : values(req->hopper_angle_deg())) {
+    for (const auto& r : values(req->orifice_radius_cm())) {
+      for (const auto& gap : values(req->gap_over_d())) {
+        for (const auto& mu : values(req->plate_friction())) {
+          for (const auto& seed : seeds) {
+            v1::JobSpec spec = req->base();
+            if (beta) spec.set_hopper_angle_deg(*beta);
+            if (r) spec.set_orifice_radius_cm(*r);
+            if (gap) spec.set_gap_over_d(*gap);
+            if (mu) spec.set_plate_friction(*mu);
+            if (seed) spec.set_seed(*seed);
+            specs.push_back(spec);
+          }
+        }
+      }
+    }
+  }
+  if (specs.size() > 10000) {
+    reactor->Finish(invalid("a sweep of " + std::to_string(specs.size()) +
+                            " jobs is more than 10000; split it"));
+    return reactor;
+  }
+  for (const auto& spec : specs) {
+    if (const auto status = check_spec(spec, s_.config()); !status.ok()) {
+      reactor->Finish(status);  // nothing is written: the whole sweep is refused
+      return reactor;
+    }
+  }
+  s_.executor().post([this, req, resp, reactor, who, specs] {
+    const std::string sweep_id =
+        "s" + storage::fingerprint(who.user + "|" + req->request_id()).substr(0, 12);
+    std::vector<storage::NewJob> jobs;
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      storage::NewJob job;
+      if (!req->request_id().empty()) job.request_id = req->request_id() + "/" + std::to_string(i);
+      job.job_key = report::job_key(api::to_discharge_spec(specs[i]));
+      job.owner = who.user;
+      job.priority = req->priority();
+      job.spec = specs[i].SerializeAsString();
+      job.sweep_id = sweep_id;
+      jobs.push_back(job);
+    }
+    const auto out = s_.queue().submit_all(jobs);
+    resp->set_sweep_id(sweep_id);
+    for (const auto& o : out) {
+      resp->add_job_ids(std::to_string(o.job.id));
+      if (o.how == storage::SubmitOutcome::How::kCreated) s_.publish_state(o.job);
+    }
+    s_.serve_polls(false);
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+grpc::ServerWriteReactor<v1::JobEvent>* ClientService::Watch(grpc::CallbackServerContext* ctx,
+                                                             const v1::JobRef* req) {
+  const AuthResult auth = authorize(s_.tokens(), ctx, false);
+  const auto id = parse_id(req->job_id());
+  auto* w = new WatchReactor(s_, id.value_or(0));
+  if (!auth.identity || !id) {
+    w->fail(auth.identity ? invalid("job_id must be a job number, got '" + req->job_id() + "'")
+                          : auth.status);
+    return w;
+  }
+  s_.executor().post([this, w, id] {
+    const auto job = s_.queue().get(*id);
+    if (!job) {
+      w->fail(grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(*id)));
+      return;
+    }
+    s_.watch(*id, w);
+    // The current state first; a finished job also gets its result, and the stream ends.
+    v1::JobEvent e;
+    *e.mutable_state() = s_.to_proto(*job);
+    e.set_job_id(std::to_string(*id));
+    w->push(e, job->terminal() && job->run_id == 0);
+    if (job->terminal() && job->run_id > 0) {
+      if (const auto run = s_.store().get(job->run_id)) {
+        v1::JobEvent r;
+        *r.mutable_result() = run_result(*run);
+        r.set_job_id(std::to_string(*id));
+        w->push(r, true);
+      }
+    }
+  });
+  return w;
+}
+
+grpc::ServerUnaryReactor* ClientService::Get(grpc::CallbackServerContext* ctx,
+                                             const v1::JobRef* req, v1::Job* resp) {
+  SILOFLOW_AUTHORIZE(false);
+  (void)who;
+  const auto id = parse_id(req->job_id());
+  if (!id) {
+    reactor->Finish(invalid("job_id must be a job number, got '" + req->job_id() + "'"));
+    return reactor;
+  }
+  s_.executor().post([this, id, resp, reactor] {
+    const auto job = s_.queue().get(*id);
+    if (!job) {
+      reactor->Finish(grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(*id)));
+      return;
+    }
+    *resp = s_.to_proto(*job);
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* ClientService::List(grpc::CallbackServerContext* ctx,
+                                              const v1::ListJobsRequest* req,
+                                              v1::ListJobsResponse* resp) {
+  SILOFLOW_AUTHORIZE(false);
+  (void)who;
+  s_.executor().post([this, req, resp, reactor] {
+    storage::JobFilter f;
+    if (req->has_state()) f.state = state_name(req->state());
+    if (req->has_owner()) f.owner = req->owner();
+    if (!req->sweep_id().empty()) f.sweep_id = req->sweep_id();
+    f.after_id = parse_id(req->page_token()).value_or(0);
+    f.limit = req->page_size() > 0 ? std::min(req->page_size(), 1000) : 100;
+    const auto jobs = s_.queue().list(f);
+    for (const auto& j : jobs) *resp->add_jobs() = s_.to_proto(j);
+    if (static_cast<int>(jobs.size()) == f.limit) {
+      resp->set_next_page_token(std::to_string(jobs.back().id));
+    }
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* ClientService::Cancel(grpc::CallbackServerContext* ctx,
+                                                const v1::JobRef* req, v1::Job* resp) {
+  SILOFLOW_AUTHORIZE(false);
+  const auto id = parse_id(req->job_id());
+  if (!id) {
+    reactor->Finish(invalid("job_id must be a job number, got '" + req->job_id() + "'"));
+    return reactor;
+  }
+  s_.executor().post([this, id, resp, reactor, who] {
+    const auto job = s_.queue().get(*id);
+    if (!job) {
+      reactor->Finish(grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(*id)));
+      return;
+    }
+    if (job->owner != who.user && who.role != Role::kAdmin) {
+      reactor->Finish(grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                                   "job " + std::to_string(*id) + " belongs to " + job->owner +
+                                       "; only its owner or an admin may cancel it"));
+      return;
+    }
+    const auto after = s_.queue().cancel(*id);
+    if (!job->terminal()) s_.publish_state(*after);
+    *resp = s_.to_proto(*after);
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* ClientService::QueryRuns(grpc::CallbackServerContext* ctx,
+                                                   const v1::QueryRunsRequest* req,
+                                                   v1::QueryRunsResponse* resp) {
+  SILOFLOW_AUTHORIZE(false);
+  (void)who;
+  s_.executor().post([this, req, resp, reactor] {
+    const auto q = run_query(*req);
+    const auto runs = s_.store().query(q);
+    for (const auto& r : runs) {
+      auto* o = resp->add_runs();
+      o->set_run_id(r.id);
+      o->set_job_key(r.job_key);
+      o->set_owner(r.owner);
+      o->set_state(r.state);
+      o->set_hopper_angle_deg(r.beta_deg);
+      o->set_orifice_radius_cm(r.orifice_radius_cm);
+      o->set_gap_over_d(r.gap_over_d);
+      o->set_plate_friction(r.wall_friction);
+      if (r.flow_rate_beads_per_s) o->set_flow_rate_mean_beads_per_s(*r.flow_rate_beads_per_s);
+      if (r.flow_rate_std_beads_per_s) {
+        o->set_flow_rate_std_beads_per_s(*r.flow_rate_std_beads_per_s);
+      }
+      if (r.a) o->set_a(*r.a);
+      if (r.b) o->set_b(*r.b);
+      if (r.phi_c) o->set_phi_c(*r.phi_c);
+      if (r.v_c_cm_s) o->set_v_c_cm_s(*r.v_c_cm_s);
+      o->set_created_at(r.created_at);
+    }
+    if (static_cast<int>(runs.size()) == q.limit) {
+      resp->set_next_page_token(std::to_string(runs.back().id));
+    }
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* ClientService::GetRun(grpc::CallbackServerContext* ctx,
+                                                const v1::RunRef* req, v1::RunResult* resp) {
+  SILOFLOW_AUTHORIZE(false);
+  (void)who;
+  s_.executor().post([this, req, resp, reactor] {
+    const auto run = s_.store().get(req->run_id());
+    if (!run) {
+      reactor->Finish(
+          grpc::Status(grpc::StatusCode::NOT_FOUND, "no run " + std::to_string(req->run_id())));
+      return;
+    }
+    *resp = run_result(*run);
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
+                                             const v1::FitRequest* req, v1::FitResponse* resp) {
+  SILOFLOW_AUTHORIZE(false);
+  (void)who;
+  s_.executor().post([this, req, resp, reactor] {
+    // Groups of runs sharing (β, ε, μ_w), rounded against float noise.
+    std::map<std::tuple<double, double, double>, std::vector<storage::RunRecord>> groups;
+    auto key = [](double v) { return std::round(v * 1e6) / 1e6; };
+    for (const auto& r : s_.store().query(run_query(req->selection()))) {
+      if (!r.flow_rate_beads_per_s || !r.a || !r.b || !r.phi_c || !r.v_c_cm_s) continue;
+      groups[{key(r.beta_deg), key(r.gap_over_d), key(r.wall_friction)}].push_back(r);
+    }
+    for (const auto& [k, runs] : groups) {
+      auto* g = resp->add_groups();
+      g->set_hopper_angle_deg(std::get<0>(k));
+      g->set_gap_over_d(std::get<1>(k));
+      g->set_plate_friction(std::get<2>(k));
+      std::vector<measure::RunSummary> summaries;
+      for (const auto& r : runs) {
+        g->add_run_ids(r.id);
+        g->add_measured_beads_per_s(*r.flow_rate_beads_per_s);
+        summaries.push_back(
+            {r.orifice_radius_cm, *r.flow_rate_beads_per_s, *r.phi_c, *r.v_c_cm_s, *r.a, *r.b});
+      }
+      try {
+        const double d = nlohmann::json::parse(runs.front().parameters_json)
+                             .value("diameter_cm", 0.1);
+        const auto fit = measure::fit_across_runs(summaries, d);
+        auto set = [](v1::FitValue* out, const measure::FitValue& v) {
+          out->set_value(v.value);
+          out->set_error(v.error);
+        };
+        set(g->mutable_gamma(), fit.gamma);
+        set(g->mutable_phi_inf(), fit.phi_inf);
+        set(g->mutable_alpha1(), fit.alpha1);
+        set(g->mutable_alpha2_cm(), fit.alpha2_cm);
+        set(g->mutable_beverloo_c(), fit.beverloo_c);
+        set(g->mutable_beverloo_k(), fit.beverloo_k);
+        for (double p : fit.predicted_beads_per_s) g->add_predicted_beads_per_s(p);
+        g->set_pearson_r(fit.pearson_r);
+      } catch (const std::exception& e) {
+        g->set_error(e.what());
+      }
+    }
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+// --- worker API -----------------------------------------------------------------------------
+
+grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext* ctx,
+                                                     const v1::SyncRequest* req,
+                                                     v1::SyncResponse* resp) {
+  SILOFLOW_AUTHORIZE(true);
+  if (req->worker_id().empty()) {
+    reactor->Finish(invalid("worker_id must not be empty"));
+    return reactor;
+  }
+  s_.executor().post([this, req, resp, reactor, who] {
+    (void)who;
+    auto& q = s_.queue();
+    const std::int64_t lease_ms = s_.config().sync_interval_ms + s_.config().lease_grace_ms;
+    resp->set_next_sync_after_ms(s_.config().sync_interval_ms);
+    for (int i = 0; i < req->executing_size(); ++i) {
+      const auto& lease = req->executing(i);
+      if (!q.renew(lease.lease_id(), s_.now_ms(), lease_ms)) {
+        const auto job = q.by_lease(lease.lease_id());
+        if (!job || job->state != "cancelled") *resp->add_cancel() = lease;  // lost: stop it
+      }
+    }
+    for (const auto& job : q.cancelled_leases(req->worker_id())) {
+      auto* c = resp->add_cancel();
+      c->set_lease_id(job.lease_id);
+      c->set_job_id(std::to_string(job.id));
+      q.clear_lease(job.id);
+    }
+    int free = req->free_slots();
+    while (free > 0 && s_.lease_for(req->worker_id(), resp)) --free;
+    if (resp->execute_size() == 0 && resp->cancel_size() == 0 && req->free_slots() > 0 &&
+        req->executing_size() == 0) {
+      // Nothing to do: hold the call until work arrives or the long-poll time passes.
+      s_.add_poll(new SyncPoll{reactor, resp, req->worker_id(),
+                               s_.now_ms() + s_.config().long_poll_ms});
+      return;
+    }
+    reactor->Finish(grpc::Status::OK);
+  });
+  return reactor;
+}
+
+namespace {
+
+class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
+ public:
+  UploadReactor(SiloflowState& s, v1::UploadResponse* response) : s_(s), response_(response) {
+    StartRead(&chunk_);
+  }
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      // The executor answers after the last chunk has been applied.
+      s_.executor().post([this] {
+        response_->set_accepted(true);
+        Finish(grpc::Status::OK);
+      });
+      return;
+    }
+    s_.executor().post([this, c = chunk_] { apply(c); });
+    StartRead(&chunk_);
+  }
+  void OnDone() override { delete this; }
+
+ private:
+  void apply(const v1::ResultChunk& c) {
+    auto& q = s_.queue();
+    const auto job = q.by_lease(c.lease().lease_id());
+    if (!job || job->terminal()) return;  // a lost or cancelled lease: ignore its uploads
+    if (c.has_progress()) {
+      if (job->state == "leased") {
+        q.mark_running(c.lease().lease_id());
+        s_.publish_state(*q.get(job->id));
+      }
+      v1::JobEvent e;
+      *e.mutable_progress() = c.progress();
+      s_.publish(job->id, e);
+    } else if (c.has_block()) {
+      v1::JobEvent e;
+      *e.mutable_block() = c.block();
+      s_.publish(job->id, e);
+    } else if (c.has_checkpoint()) {
+      q.save_checkpoint(c.lease().lease_id(), c.checkpoint());
+    } else if (c.has_report_json()) {
+      try {
+        const auto report = nlohmann::ordered_json::parse(c.report_json());
+        const auto record = report::run_record_from_report(report, job->owner);
+        const std::string state = record.state == "clogged"     ? "clogged"
+                                  : record.state == "cancelled" ? "cancelled"
+                                                                : "succeeded";
+        if (q.finish(c.lease().lease_id(), state, &record, record.state)) {
+          s_.publish_state(*q.get(job->id));
+        }
+      } catch (const std::exception& e) {
+        q.finish(c.lease().lease_id(), "failed", nullptr,
+                 std::string("the worker's report could not be read: ") + e.what());
+        s_.publish_state(*q.get(job->id));
+      }
+    } else if (c.has_failure()) {
+      if (q.finish(c.lease().lease_id(), "failed", nullptr, c.failure())) {
+        s_.publish_state(*q.get(job->id));
+      }
+    }
+  }
+  SiloflowState& s_;
+  v1::UploadResponse* response_;
+  v1::ResultChunk chunk_;
+};
+
+class RefusedUpload : public grpc::ServerReadReactor<v1::ResultChunk> {
+ public:
+  explicit RefusedUpload(const grpc::Status& s) { Finish(s); }
+  void OnDone() override { delete this; }
+};
+
+}  // namespace
+
+grpc::ServerReadReactor<v1::ResultChunk>* WorkerService::Upload(grpc::CallbackServerContext* ctx,
+                                                               v1::UploadResponse* resp) {
+  const AuthResult auth = authorize(s_.tokens(), ctx, true);
+  if (!auth.identity) return new RefusedUpload(auth.status);
+  return new UploadReactor(s_, resp);
+}
+
+}  // namespace siloflow::server

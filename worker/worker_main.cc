@@ -1,0 +1,247 @@
+// siloflow-worker: leases jobs from siloflowd, runs the engine, streams progress and each flow-rate
+// block as it happens, and uploads the report. Runs --slots jobs at once, each with --threads.
+#include <grpcpp/grpcpp.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "proto/spec_convert.h"
+#include "siloflow/v1/siloflow.grpc.pb.h"
+#include "worker/dem/simulation.h"
+#include "worker/run/discharge.h"
+#include "worker/run/run_report.h"
+
+namespace {
+
+using namespace siloflow;
+std::atomic<bool> g_stopping{false};
+
+struct Connection {
+  std::shared_ptr<grpc::Channel> channel;
+  std::unique_ptr<v1::SiloflowWorker::Stub> stub;
+  std::string token;
+  void authorize(grpc::ClientContext& ctx) const { ctx.AddMetadata("authorization", "Bearer " + token); }
+};
+
+// One leased job on its own thread; the observer streams to the server as the run goes.
+class JobRunner : public run::DischargeObserver {
+ public:
+  JobRunner(const Connection& c, v1::Execute ex, int threads)
+      : conn_(c), ex_(std::move(ex)), threads_(threads) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~JobRunner() {
+    cancel();
+    thread_.join();
+  }
+  void cancel() { cancelled_ = true; }
+  bool done() const { return done_; }
+  const v1::Lease& lease() const { return ex_.lease(); }
+  v1::Progress progress() {
+    std::lock_guard lock(mutex_);
+    return last_progress_;
+  }
+
+  void on_progress(const run::Progress& p) override {
+    v1::Progress out;
+    out.set_phase(p.phase == run::Phase::kSettling ? "settling" : "discharging");
+    out.set_phase_time_s(p.phase_time_s);
+    out.set_phase_time_limit_s(p.phase_time_limit_s);
+    out.set_beads_above_exit(p.beads_above_exit);
+    out.set_blocks_measured(p.blocks_measured);
+    out.set_blocks_wanted(p.blocks_wanted);
+    out.set_current_rate_beads_per_s(p.current_rate_beads_per_s);
+    {
+      std::lock_guard lock(mutex_);
+      last_progress_ = out;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_sent_ < std::chrono::milliseconds(250)) return;
+    last_sent_ = now;
+    v1::ResultChunk c;
+    *c.mutable_progress() = out;
+    send(c);
+  }
+  void on_block(const measure::FlowRateBlock& b) override {
+    v1::ResultChunk c;
+    auto* block = c.mutable_block();
+    block->set_index(b.index);
+    block->set_t_start_s(b.t_start_s);
+    block->set_t_end_s(b.t_end_s);
+    block->set_rate_beads_per_s(b.rate_beads_per_s);
+    send(c);
+  }
+  bool cancel_requested() override { return cancelled_ || g_stopping; }
+
+ private:
+  void open_stream() {
+    context_ = std::make_unique<grpc::ClientContext>();
+    conn_.authorize(*context_);
+    writer_ = conn_.stub->Upload(context_.get(), &response_);
+  }
+  bool close_stream() {
+    if (!writer_) return false;
+    writer_->WritesDone();
+    const auto status = writer_->Finish();
+    writer_.reset();
+    return status.ok();
+  }
+  // Live chunks are best effort: a broken stream is reopened once per chunk, and a chunk lost to
+  // a down server is only a display's loss. The report is retried until it lands (finish()).
+  void send(v1::ResultChunk c) {
+    *c.mutable_lease() = ex_.lease();
+    if (!writer_) open_stream();
+    if (!writer_->Write(c)) {
+      close_stream();
+      open_stream();
+      writer_->Write(c);
+    }
+  }
+  void finish(v1::ResultChunk c) {
+    *c.mutable_lease() = ex_.lease();
+    for (int attempt = 0; !g_stopping || attempt == 0; ++attempt) {
+      if (!writer_) open_stream();
+      if (writer_->Write(c) && close_stream()) return;
+      close_stream();
+      const int wait_s = std::min(30, 1 << std::min(attempt, 5));
+      spdlog::warn("job {}: cannot deliver the result, retrying in {} s", ex_.lease().job_id(),
+                   wait_s);
+      std::this_thread::sleep_for(std::chrono::seconds(wait_s));
+    }
+  }
+  void run() {
+    const auto spec = api::to_discharge_spec(ex_.spec());
+    const int threads = ex_.spec().has_threads() ? ex_.spec().threads() : threads_;
+    spdlog::info("job {}: running (R = {} cm, beta = {} deg, {} beads, {} threads)",
+                 ex_.lease().job_id(), spec.simulation.silo.orifice_radius_cm,
+                 spec.simulation.silo.hopper_angle_deg, spec.fill.bead_count, threads);
+    v1::ResultChunk last;
+    try {
+      const auto result = run::run_discharge(spec, threads, this);
+      last.set_report_json(report::run_report_json(spec, result).dump());
+      spdlog::info("job {}: {} (Q = {:.0f} beads/s)", ex_.lease().job_id(),
+                   run::to_string(result.end), result.flow.mean_beads_per_s);
+    } catch (const std::exception& e) {
+      last.set_failure(e.what());
+      spdlog::error("job {}: failed: {}", ex_.lease().job_id(), e.what());
+    }
+    if (!cancelled_) finish(last);
+    close_stream();
+    done_ = true;
+  }
+
+  const Connection& conn_;
+  v1::Execute ex_;
+  int threads_;
+  std::atomic<bool> cancelled_{false}, done_{false};
+  std::mutex mutex_;
+  v1::Progress last_progress_;
+  std::chrono::steady_clock::time_point last_sent_{};
+  std::unique_ptr<grpc::ClientContext> context_;
+  v1::UploadResponse response_;
+  std::unique_ptr<grpc::ClientWriter<v1::ResultChunk>> writer_;
+  std::thread thread_;
+};
+
+std::string read_token(const std::string& file) {
+  if (file.empty()) {
+    const char* t = std::getenv("SILOFLOW_TOKEN");
+    return t ? t : "";
+  }
+  std::ifstream in(file);
+  std::string token;
+  in >> token;
+  return token;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string server = "127.0.0.1:7421", token_file, worker_id;
+  int threads = 1, slots = 1;
+  CLI::App app{"siloflow-worker: runs siloflow jobs leased from a siloflowd server"};
+  app.add_option("--server", server, "HOST:PORT of siloflowd");
+  app.add_option("--token-file", token_file, "File holding this worker's token "
+                                             "(default: $SILOFLOW_TOKEN)");
+  app.add_option("--threads", threads, "Engine threads per job")->check(CLI::Range(1, 256));
+  app.add_option("--slots", slots, "Jobs at once")->check(CLI::Range(1, 64));
+  app.add_option("--worker-id", worker_id, "Name in the server's log (default host-pid)");
+  CLI11_PARSE(app, argc, argv);
+  if (worker_id.empty()) {
+    char host[256] = "worker";
+    gethostname(host, sizeof host - 1);
+    worker_id = std::string(host) + "-" + std::to_string(getpid());
+  }
+  Connection conn;
+  conn.token = read_token(token_file);
+  if (conn.token.empty()) {
+    std::fprintf(stderr, "siloflow-worker: no token: give --token-file or set SILOFLOW_TOKEN\n");
+    return 2;
+  }
+  conn.channel = grpc::CreateChannel(server, grpc::InsecureChannelCredentials());
+  conn.stub = v1::SiloflowWorker::NewStub(conn.channel);
+  signal(SIGTERM, [](int) { g_stopping = true; });
+  signal(SIGINT, [](int) { g_stopping = true; });
+  spdlog::info("siloflow-worker {} serving {} with {} slot(s) x {} thread(s)", worker_id, server,
+               slots, threads);
+
+  std::map<std::string, std::unique_ptr<JobRunner>> running;  // by lease id
+  int failures = 0;
+  while (!g_stopping) {
+    for (auto it = running.begin(); it != running.end();) {
+      it = it->second->done() ? running.erase(it) : std::next(it);
+    }
+    v1::SyncRequest req;
+    req.set_worker_id(worker_id);
+    req.set_threads(threads);
+    req.set_free_slots(slots - static_cast<int>(running.size()));
+    for (auto& [id, job] : running) {
+      *req.add_executing() = job->lease();
+      *req.add_progress() = job->progress();
+    }
+    grpc::ClientContext ctx;
+    conn.authorize(ctx);
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    v1::SyncResponse resp;
+    const auto status = conn.stub->Synchronize(&ctx, req, &resp);
+    if (!status.ok()) {
+      // Keep the jobs running; try again with back-off.
+      const int wait_ms = std::min(10000, 250 << std::min(failures++, 6));
+      spdlog::warn("cannot reach {}: {} ({}); retrying in {} ms", server, status.error_message(),
+                   static_cast<int>(status.error_code()), wait_ms);
+      if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED ||
+          status.error_code() == grpc::StatusCode::PERMISSION_DENIED) {
+        return 2;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));
+      continue;
+    }
+    failures = 0;
+    for (const auto& lease : resp.cancel()) {
+      if (auto it = running.find(lease.lease_id()); it != running.end()) {
+        spdlog::info("job {}: cancelled", lease.job_id());
+        it->second->cancel();
+      }
+    }
+    for (const auto& ex : resp.execute()) {
+      running.emplace(ex.lease().lease_id(), std::make_unique<JobRunner>(conn, ex, threads));
+    }
+    if (!running.empty()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(
+          std::clamp<std::int64_t>(resp.next_sync_after_ms(), 50, 5000)));
+    }
+  }
+  spdlog::info("siloflow-worker {} stopping", worker_id);
+  running.clear();  // each runner is cancelled and joined
+  return 0;
+}
