@@ -6,8 +6,9 @@ add_library(siloflow_cli_core
   run_options.cc
   progress_display.cc
   query_commands.cc
+  remote.cc
 )
-target_link_libraries(siloflow_cli_core PUBLIC siloflow_report CLI11::CLI11)
+target_link_libraries(siloflow_cli_core PUBLIC siloflow_report siloflow_api CLI11::CLI11)
 siloflow_warnings(siloflow_cli_core)
 
 add_executable(siloflow main.cc)

@@ -7,8 +7,10 @@
 
 #include "client/progress_display.h"
 #include "client/query_commands.h"
+#include "client/remote.h"
 #include "client/run_options.h"
 #include "client/units.h"
+#include "proto/spec_convert.h"
 #include "worker/dem/simulation.h"
 #include "worker/run/discharge.h"
 #include "worker/run/run_record.h"
@@ -92,10 +94,51 @@ int main(int argc, char** argv) {
   run->footer(
       "Example: siloflow run --width 8cm --radius 0.75cm --beads 2000 --reinject --blocks 16");
 
+  siloflow::cli::ServerOptions server;
+  // submit: the same physical options as run, to a server.
+  siloflow::cli::RunOptions submit_options;
+  int priority = 0, submit_threads = 0;
+  bool skip_cache = false, follow = false, submit_json = false;
+  CLI::App* submit = app.add_subcommand("submit", "Queue one run on the lab's server");
+  submit_options.add_to(*submit);
+  server.add_to(*submit);
+  submit->add_option("--priority", priority, "Higher runs first (default 0)")->group("Job");
+  submit->add_option("--threads", submit_threads, "Engine threads on the worker (default: its own)")
+      ->check(CLI::Range(1, 256))
+      ->group("Job");
+  submit->add_flag("--skip-cache", skip_cache, "Run even if identical work has finished")
+      ->group("Job");
+  submit->add_flag("--watch", follow, "Follow the job to its end")->group("Job");
+  submit->add_flag("--json", submit_json, "Print {\"job_id\": ...} (with --watch: events)")
+      ->group("Output");
+  submit->footer("Example: siloflow submit --radius 1.5cm --beta 30 --watch");
+
+  std::string watch_job;
+  bool watch_json = false;
+  CLI::App* watch = app.add_subcommand("watch", "Follow a job: progress, blocks, result");
+  watch->add_option("JOB", watch_job, "The job's id")->required();
+  server.add_to(*watch);
+  watch->add_flag("--json", watch_json, "One JSON event per line")->group("Output");
+  watch->footer("Example: siloflow watch 17");
+
+  std::string jobs_state;
+  bool jobs_mine = false, jobs_json = false;
+  CLI::App* jobs = app.add_subcommand("jobs", "List the server's jobs");
+  jobs->add_option("--state", jobs_state, "queued, running, succeeded, failed, ...");
+  jobs->add_flag("--mine", jobs_mine, "Only your jobs");
+  jobs->add_flag("--json", jobs_json, "An array of jobs");
+  server.add_to(*jobs);
+
+  std::vector<std::string> cancel_jobs;
+  CLI::App* cancel = app.add_subcommand("cancel", "Cancel jobs (yours, or any as an admin)");
+  cancel->add_option("JOB", cancel_jobs, "Job ids")->required();
+  server.add_to(*cancel);
+
   siloflow::cli::QueryOptions query;
   CLI::App* runs = app.add_subcommand("runs", "List stored runs as a table (or --json, --csv)");
   query.add_filters(*runs);
   query.add_store(*runs);
+  server.add_to(*runs);
   runs->add_flag("--json", query.json, "An array of runs as JSON")->group("Output");
   runs->add_flag("--csv", query.csv, "CSV with a header that names units")->group("Output");
   runs->footer("Example: siloflow runs --local --radius 0.5cm..1cm --wall-friction 0.23");
@@ -103,6 +146,7 @@ int main(int argc, char** argv) {
   CLI::App* show = app.add_subcommand("show", "Every parameter and result of one stored run");
   show->add_option("RUN", run_id, "The run's id (see siloflow runs)")->required();
   query.add_store(*show);
+  server.add_to(*show);
   show->add_flag("--json", query.json, "The whole run as one JSON object")->group("Output");
   show->footer("Example: siloflow show 12 --local --json");
 
@@ -116,16 +160,47 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "siloflow: %s (see siloflow --help)\n", e.what());
     return kExitUsage;
   }
-  const char* command = run->parsed() ? "run" : runs->parsed() ? "runs" : "show";
+  const std::string command = app.get_subcommands().front()->get_name();
+  // Queries go to the server when one is configured, unless --local or --db says otherwise.
+  const bool remote_query = server.configured() && !query.local && query.db.empty();
   try {
     if (run->parsed()) return run_command(run_options, threads, json, quiet, where);
-    if (runs->parsed()) return siloflow::cli::runs_command(query);
-    if (show->parsed()) return siloflow::cli::show_command(run_id, query);
+    if (runs->parsed()) {
+      if (!remote_query) return siloflow::cli::runs_command(query);
+      siloflow::cli::Remote remote(server);
+      return siloflow::cli::remote_runs_command(remote, query);
+    }
+    if (show->parsed()) {
+      if (!remote_query) return siloflow::cli::show_command(run_id, query);
+      siloflow::cli::Remote remote(server);
+      return siloflow::cli::remote_show_command(remote, run_id, query.json);
+    }
+    if (submit->parsed()) {
+      siloflow::v1::SubmitRequest req;
+      req.set_request_id(siloflow::cli::new_request_id());
+      *req.mutable_spec() = siloflow::api::to_job_spec(submit_options.resolve(), submit_threads);
+      req.set_priority(priority);
+      req.set_skip_cache(skip_cache);
+      siloflow::cli::Remote remote(server);
+      return siloflow::cli::submit_command(remote, req, submit_json, follow);
+    }
+    if (watch->parsed()) {
+      siloflow::cli::Remote remote(server);
+      return siloflow::cli::watch_command(remote, watch_job, watch_json);
+    }
+    if (jobs->parsed()) {
+      siloflow::cli::Remote remote(server);
+      return siloflow::cli::jobs_command(remote, jobs_state, jobs_mine, jobs_json);
+    }
+    if (cancel->parsed()) {
+      siloflow::cli::Remote remote(server);
+      return siloflow::cli::cancel_command(remote, cancel_jobs);
+    }
   } catch (const siloflow::cli::UsageError& e) {
-    std::fprintf(stderr, "siloflow %s: %s\n", command, e.what());
+    std::fprintf(stderr, "siloflow %s: %s\n", command.c_str(), e.what());
     return kExitUsage;
   } catch (const siloflow::storage::StoreError& e) {
-    std::fprintf(stderr, "siloflow %s: %s\n", command, e.what());
+    std::fprintf(stderr, "siloflow %s: %s\n", command.c_str(), e.what());
     return 1;
   }
   return kExitUsage;

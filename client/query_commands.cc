@@ -101,11 +101,6 @@ storage::RunQuery QueryOptions::resolve() const {
 }
 
 std::string QueryOptions::store_path() const {
-  if (!local && db.empty() && std::getenv("SILOFLOW_SERVER")) {
-    throw UsageError(
-        "SILOFLOW_SERVER is set, but this siloflow cannot query a server yet; add --local to "
-        "query this machine's runs");
-  }
   return db.empty() ? storage::default_store_path() : db;
 }
 
@@ -113,11 +108,19 @@ int runs_command(const QueryOptions& o) {
   const auto query = o.resolve();
   storage::RunStore store(o.store_path());
   const auto runs = store.query(query);
+  print_runs(runs, o);
+  if (runs.empty() && !o.json && !o.csv) {
+    std::fprintf(stderr, "no runs match in %s\n", store.path().c_str());
+  }
+  return 0;
+}
+
+void print_runs(const std::vector<storage::RunRecord>& runs, const QueryOptions& o) {
   if (o.json) {
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
     for (const auto& r : runs) out.push_back(run_summary_json(r));
     std::cout << out.dump(2) << "\n";
-    return 0;
+    return;
   }
   if (o.csv) {
     std::cout << "id,beta_deg,orifice_radius_cm,gap_over_d,wall_friction,flow_rate_beads_per_s,"
@@ -130,7 +133,7 @@ int runs_command(const QueryOptions& o) {
                   fmt(r.b, "%.12g").c_str(), fmt(r.phi_c, "%.12g").c_str(),
                   fmt(r.v_c_cm_s, "%.12g").c_str(), r.state.c_str());
     }
-    return 0;
+    return;
   }
   std::printf("%5s %6s %7s %6s %6s %17s %6s %6s %6s %8s  %s\n", "id", "beta", "R", "gap", "mu_w",
               "Q (beads/s)", "a", "b", "phi_c", "v_c", "state");
@@ -145,8 +148,6 @@ int runs_command(const QueryOptions& o) {
                 r.wall_friction, q.c_str(), fmt(r.a, "%.3f").c_str(), fmt(r.b, "%.3f").c_str(),
                 fmt(r.phi_c, "%.3f").c_str(), fmt(r.v_c_cm_s, "%.1f").c_str(), r.state.c_str());
   }
-  if (runs.empty()) std::fprintf(stderr, "no runs match in %s\n", store.path().c_str());
-  return 0;
 }
 
 int show_command(std::int64_t id, const QueryOptions& o) {

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "storage/run_store.h"
 
@@ -23,6 +24,8 @@ struct QueryOptions {
 };
 
 int runs_command(const QueryOptions& options);
+// The table, CSV or JSON array of `siloflow runs`, the same for a local store and a server.
+void print_runs(const std::vector<storage::RunRecord>& runs, const QueryOptions& options);
 int show_command(std::int64_t run_id, const QueryOptions& options);
 
 }  // namespace siloflow::cli

@@ -76,7 +76,7 @@ v1::JobSpec to_job_spec(const run::DischargeSpec& s, int threads) {
   j.set_blocks(s.flow.blocks);
   j.set_profile_bins(s.profiles.velocity_bins);
   j.set_frame_interval_s(s.profiles.frame_interval_s);
-  j.set_threads(threads);
+  if (threads > 0) j.set_threads(threads);  // else the worker's own --threads
   return j;
 }
 

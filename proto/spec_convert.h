@@ -8,6 +8,7 @@
 namespace siloflow::api {
 
 run::DischargeSpec to_discharge_spec(const v1::JobSpec& spec);
+// threads = 0 leaves the choice to the worker.
 v1::JobSpec to_job_spec(const run::DischargeSpec& spec, int threads);
 
 }  // namespace siloflow::api

@@ -42,6 +42,13 @@ std::optional<Identity> TokenTable::find(const std::string& token) const {
   return it->second;
 }
 
+std::optional<std::string> TokenTable::any_token_of(Role role) const {
+  for (const auto& [token, identity] : tokens_) {
+    if (identity.role == role) return token;
+  }
+  return std::nullopt;
+}
+
 AuthResult authorize(const TokenTable& tokens, const grpc::CallbackServerContext* context,
                      bool worker_call) {
   const auto& metadata = context->client_metadata();
@@ -60,10 +67,9 @@ AuthResult authorize(const TokenTable& tokens, const grpc::CallbackServerContext
   }
   const bool is_worker = identity->role == Role::kWorker;
   if (is_worker != worker_call) {
-    return {std::nullopt,
-            grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
-                         worker_call ? "only worker tokens may call the worker API"
-                                     : "worker tokens may not call the client API")};
+    return {std::nullopt, grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                                       worker_call ? "only worker tokens may call the worker API"
+                                                   : "worker tokens may not call the client API")};
   }
   return {identity, grpc::Status::OK};
 }

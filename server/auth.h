@@ -23,6 +23,8 @@ class TokenTable {
   static TokenTable load(const std::string& path);
   std::optional<Identity> find(const std::string& token) const;
   std::size_t size() const { return tokens_.size(); }
+  // Some token of this role (for the local workers siloflowd starts itself).
+  std::optional<std::string> any_token_of(Role role) const;
 
  private:
   std::map<std::string, Identity> tokens_;

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <toml++/toml.h>
 #include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cstring>
@@ -15,7 +16,6 @@
 #include <fstream>
 #include <string>
 #include <thread>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "server/service.h"
@@ -61,9 +61,9 @@ std::string read_file(const std::string& path) {
 std::vector<pid_t> start_local_workers(const Options& o, const std::string& address,
                                        const std::string& self, const std::string& worker_token) {
   std::vector<pid_t> pids;
-  const std::string exe = (std::filesystem::path(self).parent_path().parent_path() / "worker" /
-                           "siloflow-worker")
-                              .string();
+  const std::string exe =
+      (std::filesystem::path(self).parent_path().parent_path() / "worker" / "siloflow-worker")
+          .string();
   for (int i = 0; i < o.local_workers; ++i) {
     const pid_t pid = fork();
     if (pid == 0) {
@@ -148,18 +148,11 @@ int main(int argc, char** argv) {
 
   std::vector<pid_t> workers;
   if (o.local_workers > 0) {
-    std::string worker_token;
-    std::ifstream in(o.tokens);
-    for (std::string t, u, r; in >> t >> u >> r;) {
-      if (t[0] != '#' && r == "worker") {
-        worker_token = t;
-        break;
-      }
-    }
-    if (worker_token.empty()) {
+    const auto worker_token = state->tokens().any_token_of(siloflow::server::Role::kWorker);
+    if (!worker_token) {
       spdlog::error("--local-workers needs a worker token in {}", o.tokens);
     } else {
-      workers = start_local_workers(o, address, argv[0], worker_token);
+      workers = start_local_workers(o, address, argv[0], *worker_token);
       spdlog::info("started {} local worker(s)", workers.size());
     }
   }

@@ -29,14 +29,22 @@ v1::JobState state_enum(const std::string& s) {
 
 std::string state_name(v1::JobState s) {
   switch (s) {
-    case v1::JOB_STATE_QUEUED: return "queued";
-    case v1::JOB_STATE_LEASED: return "leased";
-    case v1::JOB_STATE_RUNNING: return "running";
-    case v1::JOB_STATE_SUCCEEDED: return "succeeded";
-    case v1::JOB_STATE_FAILED: return "failed";
-    case v1::JOB_STATE_CANCELLED: return "cancelled";
-    case v1::JOB_STATE_CLOGGED: return "clogged";
-    default: return "";
+    case v1::JOB_STATE_QUEUED:
+      return "queued";
+    case v1::JOB_STATE_LEASED:
+      return "leased";
+    case v1::JOB_STATE_RUNNING:
+      return "running";
+    case v1::JOB_STATE_SUCCEEDED:
+      return "succeeded";
+    case v1::JOB_STATE_FAILED:
+      return "failed";
+    case v1::JOB_STATE_CANCELLED:
+      return "cancelled";
+    case v1::JOB_STATE_CLOGGED:
+      return "clogged";
+    default:
+      return "";
   }
 }
 
@@ -220,7 +228,9 @@ SiloflowState::SiloflowState(const std::string& db_path, TokenTable tokens, Serv
   executor_ = std::make_unique<Executor>([this] { tick(); }, std::chrono::milliseconds(100));
 }
 
-SiloflowState::~SiloflowState() { executor_.reset(); }
+SiloflowState::~SiloflowState() {
+  executor_.reset();
+}
 
 std::int64_t SiloflowState::now_ms() const {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -278,7 +288,9 @@ void SiloflowState::publish_state(const storage::JobRow& row) {
   publish(row.id, e);
 }
 
-void SiloflowState::watch(std::int64_t job_id, WatchReactor* w) { watchers_[job_id].insert(w); }
+void SiloflowState::watch(std::int64_t job_id, WatchReactor* w) {
+  watchers_[job_id].insert(w);
+}
 
 void SiloflowState::unwatch(std::int64_t job_id, WatchReactor* w) {
   const auto it = watchers_.find(job_id);
@@ -300,7 +312,9 @@ bool SiloflowState::lease_for(const std::string& worker_id, v1::SyncResponse* re
   return true;
 }
 
-void SiloflowState::add_poll(SyncPoll* poll) { polls_.push_back(poll); }
+void SiloflowState::add_poll(SyncPoll* poll) {
+  polls_.push_back(poll);
+}
 
 void SiloflowState::serve_polls(bool only_expired) {
   const std::int64_t now = now_ms();
@@ -326,13 +340,13 @@ void SiloflowState::tick() {
 
 // --- client API -----------------------------------------------------------------------------
 
-#define SILOFLOW_AUTHORIZE(worker_call)                                   \
-  auto* reactor = ctx->DefaultReactor();                                  \
-  const AuthResult auth = authorize(s_.tokens(), ctx, worker_call);       \
-  if (!auth.identity) {                                                   \
-    reactor->Finish(auth.status);                                         \
-    return reactor;                                                       \
-  }                                                                       \
+#define SILOFLOW_AUTHORIZE(worker_call)                             \
+  auto* reactor = ctx->DefaultReactor();                            \
+  const AuthResult auth = authorize(s_.tokens(), ctx, worker_call); \
+  if (!auth.identity) {                                             \
+    reactor->Finish(auth.status);                                   \
+    return reactor;                                                 \
+  }                                                                 \
   const Identity who = *auth.identity
 
 grpc::ServerUnaryReactor* ClientService::Submit(grpc::CallbackServerContext* ctx,
@@ -369,8 +383,7 @@ grpc::ServerUnaryReactor* ClientService::Submit(grpc::CallbackServerContext* ctx
 }
 
 grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext* ctx,
-                                                     const v1::SweepRequest* req,
-                                                     v1::Sweep* resp) {
+                                                     const v1::SweepRequest* req, v1::Sweep* resp) {
   SILOFLOW_AUTHORIZE(false);
   // The Cartesian product; an empty list keeps the base value.
   auto values = [](const google::protobuf::RepeatedField<double>& list) {
@@ -378,10 +391,9 @@ grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext
                         : std::vector<std::optional<double>>(list.begin(), list.end());
   };
   std::vector<v1::JobSpec> specs;
-  const auto seeds = req->seeds().empty()
-                         ? std::vector<std::optional<std::uint64_t>>{std::nullopt}
-                         : std::vector<std::optional<std::uint64_t>>(req->seeds().begin(),
-                                                                     req->seeds().end());
+  const auto seeds = req->seeds().empty() ? std::vector<std::optional<std::uint64_t>>{std::nullopt}
+                                          : std::vector<std::optional<std::uint64_t>>(
+                                                req->seeds().begin(), req->seeds().end());
   for (const auto& beta : values(req->hopper_angle_deg())) {
     for (const auto& r : values(req->orifice_radius_cm())) {
       for (const auto& gap : values(req->gap_over_d())) {
@@ -619,8 +631,8 @@ grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
             {r.orifice_radius_cm, *r.flow_rate_beads_per_s, *r.phi_c, *r.v_c_cm_s, *r.a, *r.b});
       }
       try {
-        const double d = nlohmann::json::parse(runs.front().parameters_json)
-                             .value("diameter_cm", 0.1);
+        const double d =
+            nlohmann::json::parse(runs.front().parameters_json).value("diameter_cm", 0.1);
         const auto fit = measure::fit_across_runs(summaries, d);
         auto set = [](v1::FitValue* out, const measure::FitValue& v) {
           out->set_value(v.value);
@@ -676,8 +688,8 @@ grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext
     if (resp->execute_size() == 0 && resp->cancel_size() == 0 && req->free_slots() > 0 &&
         req->executing_size() == 0) {
       // Nothing to do: hold the call until work arrives or the long-poll time passes.
-      s_.add_poll(new SyncPoll{reactor, resp, req->worker_id(),
-                               s_.now_ms() + s_.config().long_poll_ms});
+      s_.add_poll(
+          new SyncPoll{reactor, resp, req->worker_id(), s_.now_ms() + s_.config().long_poll_ms});
       return;
     }
     reactor->Finish(grpc::Status::OK);
@@ -760,7 +772,7 @@ class RefusedUpload : public grpc::ServerReadReactor<v1::ResultChunk> {
 }  // namespace
 
 grpc::ServerReadReactor<v1::ResultChunk>* WorkerService::Upload(grpc::CallbackServerContext* ctx,
-                                                               v1::UploadResponse* resp) {
+                                                                v1::UploadResponse* resp) {
   const AuthResult auth = authorize(s_.tokens(), ctx, true);
   if (!auth.identity) return new RefusedUpload(auth.status);
   return new UploadReactor(s_, resp);

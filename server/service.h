@@ -20,9 +20,9 @@ namespace siloflow::server {
 
 struct ServiceConfig {
   std::int64_t sync_interval_ms = 500;  // a worker's next Synchronize is due within this
-  std::int64_t lease_grace_ms = 2000;    // missed by more than this: the lease expires
-  std::int64_t long_poll_ms = 2000;      // an idle worker's Synchronize waits this for work
-  int max_attempts = 3;                  // leases before a job fails
+  std::int64_t lease_grace_ms = 2000;   // missed by more than this: the lease expires
+  std::int64_t long_poll_ms = 2000;     // an idle worker's Synchronize waits this for work
+  int max_attempts = 3;                 // leases before a job fails
   int max_queued_per_owner = 1000;
   double max_bead_seconds = 120000.0 * 60.0;  // beads × simulated time of one job
 };
@@ -73,8 +73,7 @@ class ClientService final : public v1::Siloflow::CallbackService {
                                         v1::Sweep*) override;
   grpc::ServerWriteReactor<v1::JobEvent>* Watch(grpc::CallbackServerContext*,
                                                 const v1::JobRef*) override;
-  grpc::ServerUnaryReactor* Get(grpc::CallbackServerContext*, const v1::JobRef*,
-                                v1::Job*) override;
+  grpc::ServerUnaryReactor* Get(grpc::CallbackServerContext*, const v1::JobRef*, v1::Job*) override;
   grpc::ServerUnaryReactor* List(grpc::CallbackServerContext*, const v1::ListJobsRequest*,
                                  v1::ListJobsResponse*) override;
   grpc::ServerUnaryReactor* Cancel(grpc::CallbackServerContext*, const v1::JobRef*,

@@ -30,7 +30,9 @@ struct Connection {
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::SiloflowWorker::Stub> stub;
   std::string token;
-  void authorize(grpc::ClientContext& ctx) const { ctx.AddMetadata("authorization", "Bearer " + token); }
+  void authorize(grpc::ClientContext& ctx) const {
+    ctx.AddMetadata("authorization", "Bearer " + token);
+  }
 };
 
 // One leased job on its own thread; the observer streams to the server as the run goes.
@@ -171,8 +173,9 @@ int main(int argc, char** argv) {
   int threads = 1, slots = 1;
   CLI::App app{"siloflow-worker: runs siloflow jobs leased from a siloflowd server"};
   app.add_option("--server", server, "HOST:PORT of siloflowd");
-  app.add_option("--token-file", token_file, "File holding this worker's token "
-                                             "(default: $SILOFLOW_TOKEN)");
+  app.add_option("--token-file", token_file,
+                 "File holding this worker's token "
+                 "(default: $SILOFLOW_TOKEN)");
   app.add_option("--threads", threads, "Engine threads per job")->check(CLI::Range(1, 256));
   app.add_option("--slots", slots, "Jobs at once")->check(CLI::Range(1, 64));
   app.add_option("--worker-id", worker_id, "Name in the server's log (default host-pid)");
@@ -237,8 +240,8 @@ int main(int argc, char** argv) {
       running.emplace(ex.lease().lease_id(), std::make_unique<JobRunner>(conn, ex, threads));
     }
     if (!running.empty()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(
-          std::clamp<std::int64_t>(resp.next_sync_after_ms(), 50, 5000)));
+      std::this_thread::sleep_for(
+          std::chrono::milliseconds(std::clamp<std::int64_t>(resp.next_sync_after_ms(), 50, 5000)));
     }
   }
   spdlog::info("siloflow-worker {} stopping", worker_id);

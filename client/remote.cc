@@ -1,0 +1,329 @@
+#include "client/remote.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <grpcpp/grpcpp.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "client/units.h"
+
+namespace siloflow::cli {
+namespace {
+
+std::string to_json(const google::protobuf::Message& m) {
+  std::string out;
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  (void)google::protobuf::util::MessageToJsonString(m, &out, options);
+  return out;
+}
+
+const char* state_word(v1::JobState s) {
+  switch (s) {
+    case v1::JOB_STATE_QUEUED:
+      return "queued";
+    case v1::JOB_STATE_LEASED:
+      return "leased";
+    case v1::JOB_STATE_RUNNING:
+      return "running";
+    case v1::JOB_STATE_SUCCEEDED:
+      return "succeeded";
+    case v1::JOB_STATE_FAILED:
+      return "failed";
+    case v1::JOB_STATE_CANCELLED:
+      return "cancelled";
+    case v1::JOB_STATE_CLOGGED:
+      return "clogged";
+    default:
+      return "unknown";
+  }
+}
+
+bool terminal(v1::JobState s) {
+  return s >= v1::JOB_STATE_SUCCEEDED;
+}
+
+}  // namespace
+
+void ServerOptions::add_to(CLI::App& c) {
+  c.add_option("--server", server, "siloflowd HOST:PORT (default $SILOFLOW_SERVER)")
+      ->group("Server");
+  c.add_option("--token", token, "Your token (default $SILOFLOW_TOKEN)")->group("Server");
+}
+
+bool ServerOptions::configured() const {
+  return !server.empty() || (std::getenv("SILOFLOW_SERVER") && *std::getenv("SILOFLOW_SERVER"));
+}
+
+Remote::Remote(const ServerOptions& o) {
+  address_ = o.server;
+  if (address_.empty() && std::getenv("SILOFLOW_SERVER")) address_ = std::getenv("SILOFLOW_SERVER");
+  token_ = o.token;
+  if (token_.empty() && std::getenv("SILOFLOW_TOKEN")) token_ = std::getenv("SILOFLOW_TOKEN");
+  if (address_.empty()) {
+    throw UsageError(
+        "no server: give --server HOST:PORT or set SILOFLOW_SERVER (or run "
+        "`siloflow run` here, without a server)");
+  }
+  if (token_.empty()) throw UsageError("no token: give --token or set SILOFLOW_TOKEN");
+  stub_ = v1::Siloflow::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
+}
+
+void Remote::authorize(grpc::ClientContext& ctx) const {
+  ctx.AddMetadata("authorization", "Bearer " + token_);
+}
+
+int Remote::report(const char* command, const grpc::Status& s) const {
+  if (s.error_code() == grpc::StatusCode::UNAVAILABLE ||
+      s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
+    std::fprintf(stderr,
+                 "siloflow %s: cannot reach siloflowd at %s (%s); start one with `siloflowd "
+                 "--listen %s --db runs.sqlite --tokens tokens.txt`\n",
+                 command, address_.c_str(), s.error_message().c_str(), address_.c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "siloflow %s: the server refused: %s\n", command, s.error_message().c_str());
+  return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? 2 : 1;
+}
+
+std::string new_request_id() {
+  std::random_device rd;
+  std::mt19937_64 gen((static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ getpid());
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(gen()),
+                static_cast<unsigned long long>(gen()));
+  return buf;
+}
+
+int submit_command(Remote& remote, const v1::SubmitRequest& request, bool json, bool watch) {
+  grpc::ClientContext ctx;
+  remote.authorize(ctx);
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  v1::Job job;
+  const auto status = remote.stub().Submit(&ctx, request, &job);
+  if (!status.ok()) return remote.report("submit", status);
+  if (json && !watch) {
+    std::cout << nlohmann::json{{"job_id", job.job_id()}, {"state", state_word(job.state())}}.dump()
+              << "\n";
+  } else if (!json) {
+    std::printf("job %s %s\n", job.job_id().c_str(), state_word(job.state()));
+  }
+  std::fflush(stdout);
+  return watch ? watch_command(remote, job.job_id(), json) : 0;
+}
+
+int watch_command(Remote& remote, const std::string& job_id, bool json) {
+  // Reattach after a broken stream (server restart, network): the server sends the current state
+  // first, so nothing is missed but transient progress.
+  const bool terminal_display = !json && isatty(fileno(stdout));
+  for (int attempt = 0;; ++attempt) {
+    grpc::ClientContext ctx;
+    remote.authorize(ctx);
+    v1::JobRef ref;
+    ref.set_job_id(job_id);
+    auto reader = remote.stub().Watch(&ctx, ref);
+    v1::JobEvent e;
+    v1::JobState last = v1::JOB_STATE_UNSPECIFIED;
+    while (reader->Read(&e)) {
+      attempt = 0;
+      if (e.has_state()) last = e.state().state();
+      if (json) {
+        std::cout << to_json(e) << "\n" << std::flush;
+        continue;
+      }
+      if (terminal_display) std::printf("\r\033[K");
+      if (e.has_state()) {
+        std::printf("job %s %s%s%s\n", job_id.c_str(), state_word(e.state().state()),
+                    e.state().message().empty() ? "" : ": ", e.state().message().c_str());
+      } else if (e.has_progress()) {
+        const auto& p = e.progress();
+        if (terminal_display) {
+          const double f = p.phase() == "settling"
+                               ? p.phase_time_s() / std::max(1e-9, p.phase_time_limit_s())
+                               : double(p.blocks_measured()) / std::max(1, p.blocks_wanted());
+          const int filled = static_cast<int>(std::clamp(f, 0.0, 1.0) * 20 + 0.5);
+          std::printf(
+              "[%s%s] %-11s t = %6.3f s  beads above exit %7lld  blocks %3d/%-3d  Q = %6.0f",
+              std::string(static_cast<std::size_t>(filled), '#').c_str(),
+              std::string(static_cast<std::size_t>(20 - filled), '.').c_str(), p.phase().c_str(),
+              p.phase_time_s(), static_cast<long long>(p.beads_above_exit()), p.blocks_measured(),
+              p.blocks_wanted(), p.current_rate_beads_per_s());
+        } else {
+          std::printf("progress %s t = %.3f s, %lld beads above exit, %d/%d blocks\n",
+                      p.phase().c_str(), p.phase_time_s(),
+                      static_cast<long long>(p.beads_above_exit()), p.blocks_measured(),
+                      p.blocks_wanted());
+        }
+      } else if (e.has_block()) {
+        std::printf("block %d: Q = %.0f beads/s (t = %.3f .. %.3f s)\n", e.block().index(),
+                    e.block().rate_beads_per_s(), e.block().t_start_s(), e.block().t_end_s());
+      } else if (e.has_result()) {
+        const auto& r = e.result();
+        std::printf("result: run %lld, %s, Q = %.0f +- %.0f beads/s over %d blocks\n",
+                    static_cast<long long>(r.run_id()), r.state().c_str(),
+                    r.flow_rate_mean_beads_per_s(), r.flow_rate_std_beads_per_s(), r.blocks_size());
+      }
+      std::fflush(stdout);
+    }
+    const auto status = reader->Finish();
+    if (status.ok() || terminal(last)) {
+      return last == v1::JOB_STATE_SUCCEEDED ? 0 : 1;
+    }
+    if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= 30) {
+      return remote.report("watch", status);
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+}
+
+int jobs_command(Remote& remote, const std::string& state, bool mine, bool json) {
+  v1::ListJobsRequest req;
+  if (!state.empty()) {
+    v1::JobState s;
+    if (!v1::JobState_Parse(
+            "JOB_STATE_" +
+                [&] {
+                  std::string up = state;
+                  for (auto& c : up)
+                    c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+                  return up;
+                }(),
+            &s)) {
+      throw UsageError("--state: '" + state +
+                       "' is not a job state (queued, leased, running, succeeded, failed, "
+                       "cancelled, clogged)");
+    }
+    req.set_state(s);
+  }
+  if (mine) {
+    const char* user = std::getenv("USER");
+    req.set_owner(user ? user : "");
+  }
+  nlohmann::json out = nlohmann::json::array();
+  for (;;) {
+    grpc::ClientContext ctx;
+    remote.authorize(ctx);
+    v1::ListJobsResponse resp;
+    const auto status = remote.stub().List(&ctx, req, &resp);
+    if (!status.ok()) return remote.report("jobs", status);
+    for (const auto& j : resp.jobs()) {
+      if (json) {
+        out.push_back({{"job_id", j.job_id()},
+                       {"state", state_word(j.state())},
+                       {"owner", j.owner()},
+                       {"run_id", j.run_id()},
+                       {"sweep_id", j.sweep_id()},
+                       {"orifice_radius_cm", j.spec().orifice_radius_cm()},
+                       {"hopper_angle_deg", j.spec().hopper_angle_deg()},
+                       {"message", j.message()}});
+      } else {
+        std::printf("%6s %-10s %-10s R = %.3g cm  beta = %g deg  %s\n", j.job_id().c_str(),
+                    state_word(j.state()), j.owner().c_str(), j.spec().orifice_radius_cm(),
+                    j.spec().hopper_angle_deg(), j.message().c_str());
+      }
+    }
+    if (resp.next_page_token().empty()) break;
+    req.set_page_token(resp.next_page_token());
+  }
+  if (json) std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
+int cancel_command(Remote& remote, const std::vector<std::string>& ids) {
+  int rc = 0;
+  for (const auto& id : ids) {
+    grpc::ClientContext ctx;
+    remote.authorize(ctx);
+    v1::JobRef ref;
+    ref.set_job_id(id);
+    v1::Job job;
+    const auto status = remote.stub().Cancel(&ctx, ref, &job);
+    if (!status.ok()) {
+      rc = std::max(rc, remote.report("cancel", status));
+      continue;
+    }
+    std::printf("job %s %s\n", id.c_str(), state_word(job.state()));
+  }
+  return rc;
+}
+
+int remote_runs_command(Remote& remote, const QueryOptions& o) {
+  const auto q = o.resolve();
+  v1::QueryRunsRequest req;
+  auto range = [](v1::Range* out, const std::optional<storage::Range>& r) {
+    out->set_lo(r->lo);
+    out->set_hi(r->hi);
+  };
+  if (q.beta_deg) range(req.mutable_hopper_angle_deg(), q.beta_deg);
+  if (q.orifice_radius_cm) range(req.mutable_orifice_radius_cm(), q.orifice_radius_cm);
+  if (q.gap_over_d) range(req.mutable_gap_over_d(), q.gap_over_d);
+  if (q.wall_friction) range(req.mutable_plate_friction(), q.wall_friction);
+  if (q.state) req.set_state(*q.state);
+  if (q.owner) req.set_owner(*q.owner);
+  std::vector<storage::RunRecord> runs;
+  for (;;) {
+    grpc::ClientContext ctx;
+    remote.authorize(ctx);
+    v1::QueryRunsResponse resp;
+    const auto status = remote.stub().QueryRuns(&ctx, req, &resp);
+    if (!status.ok()) return remote.report("runs", status);
+    for (const auto& r : resp.runs()) {
+      storage::RunRecord rec;
+      rec.id = r.run_id();
+      rec.job_key = r.job_key();
+      rec.owner = r.owner();
+      rec.state = r.state();
+      rec.created_at = r.created_at();
+      rec.beta_deg = r.hopper_angle_deg();
+      rec.orifice_radius_cm = r.orifice_radius_cm();
+      rec.gap_over_d = r.gap_over_d();
+      rec.wall_friction = r.plate_friction();
+      if (r.has_flow_rate_mean_beads_per_s())
+        rec.flow_rate_beads_per_s = r.flow_rate_mean_beads_per_s();
+      if (r.has_flow_rate_std_beads_per_s())
+        rec.flow_rate_std_beads_per_s = r.flow_rate_std_beads_per_s();
+      if (r.has_a()) rec.a = r.a();
+      if (r.has_b()) rec.b = r.b();
+      if (r.has_phi_c()) rec.phi_c = r.phi_c();
+      if (r.has_v_c_cm_s()) rec.v_c_cm_s = r.v_c_cm_s();
+      runs.push_back(rec);
+    }
+    if (resp.next_page_token().empty()) break;
+    req.set_page_token(resp.next_page_token());
+  }
+  print_runs(runs, o);
+  return 0;
+}
+
+int remote_show_command(Remote& remote, std::int64_t run_id, bool json) {
+  grpc::ClientContext ctx;
+  remote.authorize(ctx);
+  v1::RunRef ref;
+  ref.set_run_id(run_id);
+  v1::RunResult r;
+  const auto status = remote.stub().GetRun(&ctx, ref, &r);
+  if (!status.ok()) return remote.report("show", status);
+  auto report = nlohmann::ordered_json::parse(r.report_json());
+  report["id"] = r.run_id();
+  report["job_key"] = r.job_key();
+  report["state"] = r.state();
+  if (json) {
+    std::cout << report.dump(2) << "\n";
+  } else {
+    std::printf("run %lld (%s): Q = %.1f +- %.1f beads/s over %d blocks\n",
+                static_cast<long long>(r.run_id()), r.state().c_str(),
+                r.flow_rate_mean_beads_per_s(), r.flow_rate_std_beads_per_s(), r.blocks_size());
+    for (auto it = report["parameters"].begin(); it != report["parameters"].end(); ++it) {
+      std::printf("  %-28s %s\n", it.key().c_str(), it.value().dump().c_str());
+    }
+  }
+  return 0;
+}
+
+}  // namespace siloflow::cli

@@ -1,0 +1,46 @@
+// The CLI's side of siloflowd: where the server is, who the user is, and the commands that talk
+// to it (submit, watch, jobs, cancel, and runs/show when a server is configured).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "client/query_commands.h"
+#include "siloflow/v1/siloflow.grpc.pb.h"
+
+namespace siloflow::cli {
+
+struct ServerOptions {
+  std::string server;  // flag; else $SILOFLOW_SERVER
+  std::string token;   // flag; else $SILOFLOW_TOKEN
+  void add_to(CLI::App& command);
+  bool configured() const;  // a server is named by flag or environment
+};
+
+class Remote {
+ public:
+  // Throws UsageError when no server or no token is configured.
+  explicit Remote(const ServerOptions& options);
+  v1::Siloflow::Stub& stub() { return *stub_; }
+  void authorize(grpc::ClientContext& ctx) const;
+  const std::string& address() const { return address_; }
+  // Prints one line a person can act on for a failed call; returns the exit status (2 for a
+  // refused request, 1 otherwise).
+  int report(const char* command, const grpc::Status& status) const;
+
+ private:
+  std::string address_, token_;
+  std::unique_ptr<v1::Siloflow::Stub> stub_;
+};
+
+int submit_command(Remote& remote, const v1::SubmitRequest& request, bool json, bool watch);
+int watch_command(Remote& remote, const std::string& job_id, bool json);
+int jobs_command(Remote& remote, const std::string& state, bool mine, bool json);
+int cancel_command(Remote& remote, const std::vector<std::string>& job_ids);
+int remote_runs_command(Remote& remote, const QueryOptions& options);
+int remote_show_command(Remote& remote, std::int64_t run_id, bool json);
+
+std::string new_request_id();
+
+}  // namespace siloflow::cli
