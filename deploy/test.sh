@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what the build needs, builds siloflow, and runs every test: the release build's unit and
-# physics tests, then the unit tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# physics and integration tests, then the unit tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
@@ -12,6 +12,8 @@ cmake --build build -j "$jobs"
 # Unit tests side by side; the physics tests one at a time (each uses two threads).
 ctest --test-dir build -L unit -j "$jobs" --output-on-failure
 ctest --test-dir build -L physics --output-on-failure
+# The service end to end (real processes on loopback), one test at a time.
+ctest --test-dir build -L integration --output-on-failure
 
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSILOFLOW_SANITIZE=ON \
   -DSILOFLOW_BUILD_BENCH=OFF >/dev/null

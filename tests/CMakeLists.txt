@@ -31,3 +31,18 @@ add_executable(physics_tests
 target_link_libraries(physics_tests PRIVATE siloflow_run GTest::gtest_main)
 siloflow_warnings(physics_tests)
 gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics TIMEOUT 900)
+
+# The service end to end: real siloflowd, siloflow-worker and siloflow processes on loopback.
+find_package(gRPC CONFIG REQUIRED)
+find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+add_executable(integration_tests integration/service_test.cc)
+target_link_libraries(integration_tests PRIVATE siloflow_proto nlohmann_json::nlohmann_json
+  GTest::gtest_main)
+target_compile_definitions(integration_tests PRIVATE
+  SILOFLOWD="$<TARGET_FILE:siloflowd>"
+  SILOFLOW_WORKER="$<TARGET_FILE:siloflow-worker>"
+  SILOFLOW_CLI="$<TARGET_FILE:siloflow>")
+add_dependencies(integration_tests siloflowd siloflow-worker siloflow)
+siloflow_warnings(integration_tests)
+gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS integration TIMEOUT 300)

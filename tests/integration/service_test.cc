@@ -1,0 +1,349 @@
+// The service for real: siloflowd and siloflow-worker processes on loopback (free ports), a real
+// SQLite file, the CLI and the gRPC API. Each test starts its own server and stops it.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+
+#include "siloflow/v1/siloflow.grpc.pb.h"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using siloflow::v1::Siloflow;
+
+pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0) << args[0];
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+int wait_exit(pid_t pid, std::chrono::seconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(20ms);
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  return -2;
+}
+
+struct Outcome {
+  int status;
+  std::string out;
+};
+
+class Cluster : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("siloflow_it_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "tokens.txt") << "# TOKEN USER ROLE\n"
+                                          "tok-ana ana user\ntok-ben ben user\n"
+                                          "tok-root root admin\ntok-w worker1 worker\n";
+    std::ofstream(dir_ / "worker.token") << "tok-w\n";
+    start_server();
+  }
+  void TearDown() override {
+    for (pid_t w : workers_) kill(w, SIGKILL), waitpid(w, nullptr, 0);
+    if (server_ > 0) {
+      kill(server_, SIGTERM);
+      EXPECT_EQ(wait_exit(server_, 10s), 0) << "siloflowd should exit 0 on SIGTERM";
+    }
+    fs::remove_all(dir_);
+  }
+  void start_server() {
+    const std::string log = (dir_ / "server.log").string();
+    fs::remove(log);
+    server_ = spawn(
+        {SILOFLOWD, "--listen", "127.0.0.1:0", "--db", (dir_ / "runs.sqlite").string(), "--tokens",
+         (dir_ / "tokens.txt").string(), "--lease-grace-ms", "1000", "--sync-interval-ms", "300"},
+        log);
+    const std::regex listening("listening on (127\\.0\\.0\\.1:[0-9]+)");
+    for (int i = 0; i < 200 && address_.empty(); ++i) {
+      std::ifstream in(log);
+      const std::string text((std::istreambuf_iterator<char>(in)), {});
+      std::smatch m;
+      if (std::regex_search(text, m, listening)) address_ = m[1];
+      std::this_thread::sleep_for(50ms);
+    }
+    ASSERT_FALSE(address_.empty()) << "siloflowd did not say where it listens";
+    stub_ = Siloflow::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
+  }
+  pid_t start_worker() {
+    const pid_t pid = spawn({SILOFLOW_WORKER, "--server", address_, "--token-file",
+                             (dir_ / "worker.token").string(), "--threads", "1"},
+                            (dir_ / "worker.log").string());
+    workers_.push_back(pid);
+    return pid;
+  }
+  Outcome cli(const std::string& args, const std::string& token = "tok-ana") {
+    const std::string command = "SILOFLOW_SERVER=" + address_ + " SILOFLOW_TOKEN=" + token + " " +
+                                SILOFLOW_CLI + " " + args + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    std::string out;
+    std::array<char, 4096> buf{};
+    while (pipe && fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+    const int raw = pipe ? pclose(pipe) : -1;
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+  }
+  static siloflow::v1::JobSpec tiny(int blocks = 4) {
+    siloflow::v1::JobSpec s;
+    s.set_width_cm(3.0);
+    s.set_orifice_radius_cm(0.4);
+    s.set_bead_count(500);
+    s.set_reinject(true);
+    s.set_blocks(blocks);
+    s.set_settle_max_time_s(0.05);
+    return s;
+  }
+  grpc::Status call_submit(const std::string& token, const siloflow::v1::SubmitRequest& req,
+                           siloflow::v1::Job* job) {
+    grpc::ClientContext ctx;
+    if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+    return stub_->Submit(&ctx, req, job);
+  }
+  siloflow::v1::Job get(const std::string& id) {
+    grpc::ClientContext ctx;
+    ctx.AddMetadata("authorization", "Bearer tok-ana");
+    siloflow::v1::JobRef ref;
+    ref.set_job_id(id);
+    siloflow::v1::Job job;
+    EXPECT_TRUE(stub_->Get(&ctx, ref, &job).ok());
+    return job;
+  }
+  siloflow::v1::Job wait_for(const std::string& id, std::chrono::seconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    siloflow::v1::Job job;
+    while (std::chrono::steady_clock::now() < end) {
+      job = get(id);
+      if (job.state() >= siloflow::v1::JOB_STATE_SUCCEEDED) return job;
+      std::this_thread::sleep_for(100ms);
+    }
+    return job;
+  }
+
+  fs::path dir_;
+  pid_t server_ = 0;
+  std::vector<pid_t> workers_;
+  std::string address_;
+  std::unique_ptr<Siloflow::Stub> stub_;
+};
+
+TEST_F(Cluster, SubmitWatchStoreAndQuery) {
+  start_worker();
+  const auto sub =
+      cli("submit --width 3cm --radius 0.4cm --beads 500 --reinject --blocks 4 "
+          "--settle-time 0.05s --json");
+  ASSERT_EQ(sub.status, 0) << sub.out;
+  const auto job_id = nlohmann::json::parse(sub.out)["job_id"].get<std::string>();
+  const auto watched = cli("watch " + job_id + " --json");
+  ASSERT_EQ(watched.status, 0) << watched.out;
+  // Events in order: the state first, progress and the four blocks, then the result.
+  std::vector<nlohmann::json> events;
+  std::istringstream lines(watched.out);
+  for (std::string l; std::getline(lines, l);) events.push_back(nlohmann::json::parse(l));
+  ASSERT_GE(events.size(), 6u);
+  EXPECT_TRUE(events.front().contains("state"));
+  EXPECT_TRUE(events.back().contains("result"));
+  int blocks = 0;
+  for (const auto& e : events) blocks += e.contains("block");
+  EXPECT_EQ(blocks, 4);
+  const auto run_id = events.back()["result"]["run_id"].get<std::string>();  // int64 as text
+  const auto runs = cli("runs --beta 0 --radius 4mm --gap 1.1d --wall-friction 0.23 --json");
+  ASSERT_EQ(runs.status, 0) << runs.out;
+  const auto found = nlohmann::json::parse(runs.out);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(std::to_string(found[0]["id"].get<long long>()), run_id);
+  const auto shown = cli("show " + run_id + " --json");
+  ASSERT_EQ(shown.status, 0);
+  const auto whole = nlohmann::json::parse(shown.out);
+  EXPECT_EQ(whole["flow_rate"]["blocks"].size(), 4u);
+  EXPECT_DOUBLE_EQ(whole["parameters"]["orifice_radius_cm"].get<double>(), 0.4);
+}
+
+TEST_F(Cluster, IdempotentSubmitAndIdenticalWorkDoneOnce) {
+  siloflow::v1::SubmitRequest req;
+  req.set_request_id("same-request");
+  *req.mutable_spec() = tiny();
+  siloflow::v1::Job a, b, c, d;
+  ASSERT_TRUE(call_submit("tok-ana", req, &a).ok());
+  ASSERT_TRUE(call_submit("tok-ana", req, &b).ok());
+  EXPECT_EQ(a.job_id(), b.job_id());
+  req.set_request_id("another-request");  // same spec, other user: attached to the same job
+  ASSERT_TRUE(call_submit("tok-ben", req, &c).ok());
+  EXPECT_EQ(a.job_id(), c.job_id());
+  start_worker();
+  const auto done = wait_for(a.job_id(), 60s);
+  ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
+  req.set_request_id("third-request");  // finished: answered from the store
+  ASSERT_TRUE(call_submit("tok-ben", req, &d).ok());
+  EXPECT_EQ(d.job_id(), a.job_id());
+  EXPECT_EQ(d.run_id(), done.run_id());
+}
+
+TEST_F(Cluster, SweepCreatesTheProductAndFinishesWithItsRuns) {
+  grpc::ClientContext ctx;
+  ctx.AddMetadata("authorization", "Bearer tok-ana");
+  siloflow::v1::SweepRequest req;
+  req.set_request_id("sweep-1");
+  *req.mutable_base() = tiny(2);
+  req.add_hopper_angle_deg(0.0);
+  req.add_hopper_angle_deg(30.0);
+  req.add_orifice_radius_cm(0.35);
+  req.add_orifice_radius_cm(0.45);
+  req.add_gap_over_d(1.1);
+  req.add_plate_friction(0.23);
+  siloflow::v1::Sweep sweep;
+  ASSERT_TRUE(stub_->SubmitSweep(&ctx, req, &sweep).ok());
+  ASSERT_EQ(sweep.job_ids_size(), 4);
+  start_worker();
+  start_worker();
+  for (const auto& id : sweep.job_ids()) {
+    const auto job = wait_for(id, 120s);
+    EXPECT_EQ(job.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << id << ": " << job.message();
+    EXPECT_GT(job.run_id(), 0);
+  }
+  const auto runs = nlohmann::json::parse(cli("runs --json").out);
+  EXPECT_EQ(runs.size(), 4u);
+}
+
+TEST_F(Cluster, CancelStopsTheWorkerAndOnlyTheOwnerMayCancel) {
+  start_worker();
+  siloflow::v1::SubmitRequest req;
+  *req.mutable_spec() = tiny(64);
+  req.mutable_spec()->set_max_discharge_time_s(60);
+  siloflow::v1::Job job;
+  ASSERT_TRUE(call_submit("tok-ana", req, &job).ok());
+  for (int i = 0; i < 100 && get(job.job_id()).state() != siloflow::v1::JOB_STATE_RUNNING; ++i) {
+    std::this_thread::sleep_for(100ms);
+  }
+  const auto refused = cli("cancel " + job.job_id(), "tok-ben");
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.out.find("only its owner or an admin"), std::string::npos) << refused.out;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(cli("cancel " + job.job_id()).status, 0);
+  EXPECT_EQ(get(job.job_id()).state(), siloflow::v1::JOB_STATE_CANCELLED);
+  // The worker hears of it at its next sync and stops: the log says so within about a second.
+  bool stopped = false;
+  while (!stopped && std::chrono::steady_clock::now() - t0 < 5s) {
+    std::ifstream in(dir_ / "worker.log");
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    stopped = text.find("job " + job.job_id() + ": cancelled") != std::string::npos;
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_TRUE(stopped);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+}
+
+TEST_F(Cluster, RefusesBadTokensAndWrongRoles) {
+  siloflow::v1::SubmitRequest req;
+  *req.mutable_spec() = tiny();
+  siloflow::v1::Job job;
+  EXPECT_EQ(call_submit("", req, &job).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(call_submit("tok-nobody", req, &job).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(call_submit("tok-w", req, &job).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+}
+
+TEST_F(Cluster, RefusesInvalidSpecsAndWritesNothing) {
+  siloflow::v1::SubmitRequest req;
+  *req.mutable_spec() = tiny();
+  req.mutable_spec()->set_orifice_radius_cm(-1.0);
+  siloflow::v1::Job job;
+  const auto status = call_submit("tok-ana", req, &job);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(),
+            "orifice_radius_cm must be in (0, 1.5) cm (0 < R < W/2), got -1");
+  req.mutable_spec()->set_orifice_radius_cm(0.4);
+  req.mutable_spec()->set_gap_over_d(2.5);
+  EXPECT_EQ(call_submit("tok-ana", req, &job).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  const auto jobs = nlohmann::json::parse(cli("jobs --json").out);
+  EXPECT_TRUE(jobs.empty());
+}
+
+TEST_F(Cluster, AKilledWorkerLosesItsLeaseAndAnotherFinishesTheSameResult) {
+  // The reference: the same job, uninterrupted.
+  const pid_t first = start_worker();
+  siloflow::v1::SubmitRequest req;
+  *req.mutable_spec() = tiny(6);
+  siloflow::v1::Job ref;
+  ASSERT_TRUE(call_submit("tok-ana", req, &ref).ok());
+  const auto ref_done = wait_for(ref.job_id(), 60s);
+  ASSERT_EQ(ref_done.state(), siloflow::v1::JOB_STATE_SUCCEEDED);
+  // The same work again (skip_cache), killed mid-run.
+  req.set_skip_cache(true);
+  siloflow::v1::Job job;
+  ASSERT_TRUE(call_submit("tok-ana", req, &job).ok());
+  for (int i = 0; i < 100 && get(job.job_id()).state() != siloflow::v1::JOB_STATE_RUNNING; ++i) {
+    std::this_thread::sleep_for(100ms);
+  }
+  std::this_thread::sleep_for(500ms);
+  kill(first, SIGKILL);
+  waitpid(first, nullptr, 0);
+  workers_.clear();
+  start_worker();
+  const auto done = wait_for(job.job_id(), 90s);
+  ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
+  EXPECT_EQ(done.attempts(), 2);
+  const auto a =
+      nlohmann::json::parse(cli("show " + std::to_string(ref_done.run_id()) + " --json").out);
+  const auto b =
+      nlohmann::json::parse(cli("show " + std::to_string(done.run_id()) + " --json").out);
+  // The engine is deterministic: the rerun gives the uninterrupted run's blocks exactly.
+  EXPECT_EQ(a["flow_rate"]["blocks"], b["flow_rate"]["blocks"]);
+}
+
+TEST_F(Cluster, AKilledServerRestartsWithItsRunsAndQueue) {
+  start_worker();
+  siloflow::v1::SubmitRequest req;
+  *req.mutable_spec() = tiny();
+  siloflow::v1::Job done_job;
+  ASSERT_TRUE(call_submit("tok-ana", req, &done_job).ok());
+  const auto done = wait_for(done_job.job_id(), 60s);
+  ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED);
+  for (pid_t w : workers_) kill(w, SIGKILL), waitpid(w, nullptr, 0);
+  workers_.clear();
+  req.mutable_spec()->set_seed(99);  // other work, left queued
+  siloflow::v1::Job queued;
+  ASSERT_TRUE(call_submit("tok-ana", req, &queued).ok());
+  kill(server_, SIGKILL);
+  waitpid(server_, nullptr, 0);
+  address_.clear();
+  start_server();
+  EXPECT_EQ(get(done_job.job_id()).state(), siloflow::v1::JOB_STATE_SUCCEEDED);
+  EXPECT_EQ(get(queued.job_id()).state(), siloflow::v1::JOB_STATE_QUEUED);
+  const auto shown = cli("show " + std::to_string(done.run_id()) + " --json");
+  EXPECT_EQ(shown.status, 0) << shown.out;
+  // A watcher reattaches and sees the queued job through once a worker comes.
+  start_worker();
+  EXPECT_EQ(cli("watch " + queued.job_id()).status, 0);
+}
+
+}  // namespace
