@@ -1,0 +1,21 @@
+# siloflow in a container: build from this tree on Debian 12, run siloflowd (or a worker).
+#   docker build -f deploy/Dockerfile -t siloflow .
+#   docker run -v /srv/siloflow:/var/lib/siloflow -p 7421:7421 siloflow
+FROM debian:12 AS build
+COPY . /src
+WORKDIR /src
+RUN bash deploy/install-deps.sh \
+ && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DSILOFLOW_BUILD_TESTS=OFF \
+      -DSILOFLOW_BUILD_BENCH=OFF \
+ && cmake --build build --target siloflowd siloflow-worker siloflow
+
+FROM debian:12
+RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends \
+      libgrpc++1.51 libprotobuf32 libsqlite3-0 libspdlog1.10 libfmt9 \
+ && rm -rf /var/lib/apt/lists/*
+COPY --from=build /src/build/server/siloflowd /src/build/worker/siloflow-worker \
+     /src/build/client/siloflow /usr/local/bin/
+VOLUME /var/lib/siloflow
+EXPOSE 7421
+ENTRYPOINT ["siloflowd", "--listen", "0.0.0.0:7421", "--db", "/var/lib/siloflow/runs.sqlite", \
+            "--tokens", "/var/lib/siloflow/tokens.txt"]

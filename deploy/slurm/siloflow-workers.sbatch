@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Workers on cluster nodes against a shared siloflowd: one worker per array task, using the
+# task's cores for the engine. Submit with:
+#   sbatch --array=0-7 deploy/slurm/siloflow-workers.sbatch
+#SBATCH --job-name=siloflow-worker
+#SBATCH --cpus-per-task=4
+#SBATCH --time=24:00:00
+#SBATCH --output=siloflow-worker-%A_%a.log
+set -euo pipefail
+: "${SILOFLOW_SERVER:?set SILOFLOW_SERVER=host:port of siloflowd}"
+: "${SILOFLOW_TOKEN_FILE:=$HOME/.config/siloflow/worker.token}"
+# A worker stopped by Slurm (SIGTERM at the time limit) loses its lease; the server requeues
+# the job for another worker.
+exec siloflow-worker --server "$SILOFLOW_SERVER" --token-file "$SILOFLOW_TOKEN_FILE" \
+  --threads "${SLURM_CPUS_PER_TASK:-1}" --worker-id "$(hostname)-${SLURM_ARRAY_TASK_ID:-0}"
