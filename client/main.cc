@@ -9,6 +9,7 @@
 #include "client/query_commands.h"
 #include "client/remote.h"
 #include "client/run_options.h"
+#include "client/sweep_command.h"
 #include "client/units.h"
 #include "proto/spec_convert.h"
 #include "worker/dem/simulation.h"
@@ -113,6 +114,22 @@ int main(int argc, char** argv) {
       ->group("Output");
   submit->footer("Example: siloflow submit --radius 1.5cm --beta 30 --watch");
 
+  siloflow::cli::RunOptions sweep_base;
+  siloflow::cli::SweepOptions sweep_options;
+  CLI::App* sweep =
+      app.add_subcommand("sweep", "Queue the Cartesian product of lists of beta, R, gap, mu_w");
+  sweep_base.add_to(*sweep);
+  // The sweep's own lists take over these four options from the base run.
+  for (const char* name : {"--beta", "--radius", "--gap", "--wall-friction"}) {
+    sweep->remove_option(sweep->get_option(name));
+  }
+  sweep_options.add_to(*sweep);
+  server.add_to(*sweep);
+  sweep->add_option("--priority", priority, "Higher runs first (default 0)")->group("Job");
+  sweep->footer(
+      "Example: siloflow sweep --beta 0,30,60 --radius 0.5cm:2.5cm:0.25cm --gap 1.10d "
+      "--wall-friction 0,0.2,0.4 --seeds 3 --watch");
+
   std::string watch_job;
   bool watch_json = false;
   CLI::App* watch = app.add_subcommand("watch", "Follow a job: progress, blocks, result");
@@ -183,6 +200,10 @@ int main(int argc, char** argv) {
       req.set_skip_cache(skip_cache);
       siloflow::cli::Remote remote(server);
       return siloflow::cli::submit_command(remote, req, submit_json, follow);
+    }
+    if (sweep->parsed()) {
+      siloflow::cli::Remote remote(server);
+      return siloflow::cli::sweep_command(remote, sweep_base, sweep_options, priority);
     }
     if (watch->parsed()) {
       siloflow::cli::Remote remote(server);
