@@ -8,6 +8,7 @@ add_library(siloflow_cli_core
   query_commands.cc
   remote.cc
   sweep_command.cc
+  analysis_commands.cc
 )
 target_link_libraries(siloflow_cli_core PUBLIC siloflow_report siloflow_api CLI11::CLI11)
 siloflow_warnings(siloflow_cli_core)

@@ -5,6 +5,7 @@
 #include <memory>
 #include <thread>
 
+#include "client/analysis_commands.h"
 #include "client/progress_display.h"
 #include "client/query_commands.h"
 #include "client/remote.h"
@@ -167,6 +168,39 @@ int main(int argc, char** argv) {
   show->add_flag("--json", query.json, "The whole run as one JSON object")->group("Output");
   show->footer("Example: siloflow show 12 --local --json");
 
+  siloflow::cli::ExportOptions export_options;
+  CLI::App* exporter = app.add_subcommand("export", "Write runs, blocks, profiles or crossings");
+  query.add_filters(*exporter);
+  query.add_store(*exporter);
+  server.add_to(*exporter);
+  exporter->add_option("--what", export_options.what, "runs, blocks, profiles or crossings")
+      ->group("Output");
+  exporter->add_option("--format", export_options.format, "csv or json")->group("Output");
+  exporter->add_option("--out", export_options.out, "File to write (default stdout)")
+      ->group("Output");
+  exporter->footer("Example: siloflow export --beta 30 --what blocks --format csv --out b.csv");
+
+  bool fit_json = false;
+  CLI::App* fitter = app.add_subcommand(
+      "fit", "Cross-run fits per (beta, gap, mu_w): gamma, phi_inf, alpha1, alpha2, Beverloo");
+  query.add_filters(*fitter);
+  query.add_store(*fitter);
+  server.add_to(*fitter);
+  fitter->add_flag("--json", fit_json, "The fits as JSON")->group("Output");
+  fitter->footer("Example: siloflow fit --beta 30 --gap 1.10d");
+
+  siloflow::cli::PlotOptions plot_options;
+  CLI::App* plotter = app.add_subcommand("plot", "Draw a PNG figure with gnuplot");
+  plotter
+      ->add_option("KIND", plot_options.kind,
+                   "flow-rate, profiles, centre, wall-friction or fluctuations")
+      ->required();
+  query.add_filters(*plotter);
+  query.add_store(*plotter);
+  server.add_to(*plotter);
+  plotter->add_option("--out", plot_options.out, "The PNG to write")->required()->group("Output");
+  plotter->footer("Example: siloflow plot flow-rate --gap 1.10d --wall-friction 0.23 --out q.png");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -200,6 +234,17 @@ int main(int argc, char** argv) {
       req.set_skip_cache(skip_cache);
       siloflow::cli::Remote remote(server);
       return siloflow::cli::submit_command(remote, req, submit_json, follow);
+    }
+    if (exporter->parsed()) {
+      return siloflow::cli::export_command(siloflow::cli::fetch_whole_runs(query, server),
+                                           export_options);
+    }
+    if (fitter->parsed()) {
+      return siloflow::cli::fit_command(siloflow::cli::fetch_whole_runs(query, server), fit_json);
+    }
+    if (plotter->parsed()) {
+      return siloflow::cli::plot_command(siloflow::cli::fetch_whole_runs(query, server),
+                                         plot_options);
     }
     if (sweep->parsed()) {
       siloflow::cli::Remote remote(server);

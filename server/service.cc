@@ -215,6 +215,7 @@ class WatchReactor : public grpc::ServerWriteReactor<v1::JobEvent> {
 // An idle worker's Synchronize, held until work arrives or the long-poll time passes.
 class SyncPoll {
  public:
+  grpc::CallbackServerContext* context;  // a worker that died while waiting has cancelled it
   grpc::ServerUnaryReactor* reactor;
   v1::SyncResponse* response;
   std::string worker_id;
@@ -320,8 +321,9 @@ void SiloflowState::serve_polls(bool only_expired) {
   const std::int64_t now = now_ms();
   std::vector<SyncPoll*> keep;
   for (SyncPoll* p : polls_) {
-    const bool got = !only_expired && lease_for(p->worker_id, p->response);
-    if (got || now >= p->deadline_ms) {
+    const bool gone = p->context->IsCancelled();  // never lease to a worker that has left
+    const bool got = !gone && !only_expired && lease_for(p->worker_id, p->response);
+    if (gone || got || now >= p->deadline_ms) {
       p->reactor->Finish(grpc::Status::OK);
       delete p;
     } else {
@@ -665,7 +667,7 @@ grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext
     reactor->Finish(invalid("worker_id must not be empty"));
     return reactor;
   }
-  s_.executor().post([this, req, resp, reactor, who] {
+  s_.executor().post([this, ctx, req, resp, reactor, who] {
     (void)who;
     auto& q = s_.queue();
     const std::int64_t lease_ms = s_.config().sync_interval_ms + s_.config().lease_grace_ms;
@@ -688,8 +690,8 @@ grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext
     if (resp->execute_size() == 0 && resp->cancel_size() == 0 && req->free_slots() > 0 &&
         req->executing_size() == 0) {
       // Nothing to do: hold the call until work arrives or the long-poll time passes.
-      s_.add_poll(
-          new SyncPoll{reactor, resp, req->worker_id(), s_.now_ms() + s_.config().long_poll_ms});
+      s_.add_poll(new SyncPoll{ctx, reactor, resp, req->worker_id(),
+                               s_.now_ms() + s_.config().long_poll_ms});
       return;
     }
     reactor->Finish(grpc::Status::OK);

@@ -1,8 +1,8 @@
 // The service for real: siloflowd and siloflow-worker processes on loopback (free ports), a real
 // SQLite file, the CLI and the gRPC API. Each test starts its own server and stops it.
+#include <fcntl.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -330,6 +330,9 @@ TEST_F(Cluster, AKilledServerRestartsWithItsRunsAndQueue) {
   ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED);
   for (pid_t w : workers_) kill(w, SIGKILL), waitpid(w, nullptr, 0);
   workers_.clear();
+  // The dead worker's long-poll is cancelled; give the server a moment to see it, so the next job
+  // stays queued (had it been leased, its lease would expire and requeue it: also correct).
+  std::this_thread::sleep_for(500ms);
   req.mutable_spec()->set_seed(99);  // other work, left queued
   siloflow::v1::Job queued;
   ASSERT_TRUE(call_submit("tok-ana", req, &queued).ok());

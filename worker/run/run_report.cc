@@ -94,6 +94,15 @@ nlohmann::ordered_json run_report_json(const run::DischargeSpec& spec,
       {"phi", r.profiles.phi},           {"vz_cm_s", r.profiles.vz_cm_s},
       {"vx_cm_s", r.profiles.vx_cm_s},   {"counts", r.profiles.counts},
       {"frames", r.profiles.frames},     {"crossings_in_window", r.profiles.crossings.size()}};
+  // The raw crossings of the window (t from the opening), for fluctuation analysis and export.
+  nlohmann::ordered_json ct = nlohmann::ordered_json::array(), cx = ct, cvx = ct, cvz = ct;
+  for (const auto& c : r.profiles.crossings) {
+    ct.push_back(c.time_s);
+    cx.push_back(c.x_cm);
+    cvx.push_back(c.vx_cm_s);
+    cvz.push_back(c.vz_cm_s);
+  }
+  j["crossings"] = {{"t_s", ct}, {"x_cm", cx}, {"vx_cm_s", cvx}, {"vz_cm_s", cvz}};
   auto value = [](const measure::FitValue& v) {
     return nlohmann::ordered_json{{"value", v.value}, {"error", v.error}};
   };
