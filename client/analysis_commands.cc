@@ -52,11 +52,15 @@ double bead_diameter(const storage::RunRecord& r) {
   return p.is_discarded() ? 0.1 : p.value("diameter_cm", 0.1);
 }
 
-std::optional<measure::CrossRunFit> group_fit(const std::vector<const storage::RunRecord*>& runs,
-                                              std::string* error) {
+// The fits of a group, over its runs that have a flow rate and profile fits (listed in `used`,
+// in the order of the fit's per-run vectors).
+std::optional<measure::CrossRunFit> group_fit(
+    const std::vector<const storage::RunRecord*>& runs, std::string* error,
+    std::vector<const storage::RunRecord*>* used = nullptr) {
   std::vector<measure::RunSummary> s;
   for (const auto* r : runs) {
     if (!r->flow_rate_beads_per_s || !r->a || !r->b || !r->phi_c || !r->v_c_cm_s) continue;
+    if (used) used->push_back(r);
     s.push_back(
         {r->orifice_radius_cm, *r->flow_rate_beads_per_s, *r->phi_c, *r->v_c_cm_s, *r->a, *r->b});
   }
@@ -228,11 +232,13 @@ int fit_command(const std::vector<storage::RunRecord>& runs, bool json) {
   for (const auto& [key, group] : group_runs(runs)) {
     const auto [beta, gap, mu] = key;
     std::string error;
-    const auto fit = group_fit(group, &error);
+    std::vector<const storage::RunRecord*> used;
+    const auto fit = group_fit(group, &error, &used);
     if (json) {
       nlohmann::ordered_json g = {{"beta_deg", beta}, {"gap_over_d", gap}, {"wall_friction", mu}};
-      auto v = [](const measure::FitValue& f) {
-        return nlohmann::ordered_json{{"value", f.value}, {"error", f.error}};
+      auto v = [](const std::optional<measure::FitValue>& f) {
+        return f ? nlohmann::ordered_json{{"value", f->value}, {"error", f->error}}
+                 : nlohmann::ordered_json(nullptr);
       };
       if (fit) {
         g["gamma"] = v(fit->gamma);
@@ -242,12 +248,18 @@ int fit_command(const std::vector<storage::RunRecord>& runs, bool json) {
         g["beverloo_c_beads_per_s_cm1_5"] = v(fit->beverloo_c);
         g["beverloo_k"] = v(fit->beverloo_k);
         g["pearson_r"] = fit->pearson_r;
+        g["errors"] = fit->errors;
         nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-        for (std::size_t i = 0; i < fit->predicted_beads_per_s.size(); ++i) {
-          rows.push_back({{"orifice_radius_cm", group[i]->orifice_radius_cm},
-                          {"measured_beads_per_s", *group[i]->flow_rate_beads_per_s},
-                          {"predicted_beads_per_s", fit->predicted_beads_per_s[i]},
-                          {"ratio", fit->ratio[i]}});
+        const bool predicted = !fit->predicted_beads_per_s.empty();
+        for (std::size_t i = 0; i < used.size(); ++i) {
+          rows.push_back({{"run_id", used[i]->id},
+                          {"orifice_radius_cm", used[i]->orifice_radius_cm},
+                          {"measured_beads_per_s", *used[i]->flow_rate_beads_per_s},
+                          {"predicted_beads_per_s",
+                           predicted ? nlohmann::ordered_json(fit->predicted_beads_per_s[i])
+                                     : nlohmann::ordered_json(nullptr)},
+                          {"ratio", predicted ? nlohmann::ordered_json(fit->ratio[i])
+                                              : nlohmann::ordered_json(nullptr)}});
         }
         g["runs"] = rows;
       } else {
@@ -263,15 +275,20 @@ int fit_command(const std::vector<storage::RunRecord>& runs, bool json) {
       std::printf("  not fitted: %s\n\n", error.c_str());
       continue;
     }
-    std::printf("  gamma    = %.4g +- %.2g     (v_c = sqrt(2 gamma g R))\n", fit->gamma.value,
-                fit->gamma.error);
-    std::printf("  phi_inf  = %.4g +- %.2g, alpha1 = %.3g +- %.2g, alpha2 = %.3g +- %.2g cm\n",
-                fit->phi_inf.value, fit->phi_inf.error, fit->alpha1.value, fit->alpha1.error,
-                fit->alpha2_cm.value, fit->alpha2_cm.error);
-    std::printf(
-        "  Beverloo Q = C (D - k d)^1.5: C = %.4g +- %.2g beads/(s cm^1.5), k = %.3g +- "
-        "%.2g\n",
-        fit->beverloo_c.value, fit->beverloo_c.error, fit->beverloo_k.value, fit->beverloo_k.error);
+    auto show = [](const char* name, const std::optional<measure::FitValue>& f, const char* unit) {
+      if (f) std::printf("  %-9s = %.4g +- %.2g%s\n", name, f->value, f->error, unit);
+    };
+    show("gamma", fit->gamma, "       (v_c = sqrt(2 gamma g R))");
+    show("phi_inf", fit->phi_inf, "       (phi_c = phi_inf (1 - alpha1 exp(-R/alpha2)))");
+    show("alpha1", fit->alpha1, "");
+    show("alpha2", fit->alpha2_cm, " cm");
+    show("Beverloo C", fit->beverloo_c, " beads/(s cm^1.5)  (Q = C (D - k d)^1.5)");
+    show("Beverloo k", fit->beverloo_k, "");
+    for (const auto& e : fit->errors) std::printf("  not fitted: %s\n", e.c_str());
+    if (fit->predicted_beads_per_s.empty()) {
+      std::printf("\n");
+      continue;
+    }
     std::printf("  %8s %14s %14s %7s   (law: a = %.3f, b = %.3f; Pearson r = %.4f)\n", "R (cm)",
                 "Q measured", "Q predicted", "ratio", fit->mean_a, fit->mean_b, fit->pearson_r);
     for (std::size_t i = 0; i < fit->predicted_beads_per_s.size(); ++i) {
@@ -352,30 +369,32 @@ int plot_command(const std::vector<storage::RunRecord>& runs, const PlotOptions&
       if (o.kind == "flow-rate") {
         series.push_back(quoted(data) + " using 1:2:3 with yerrorbars pt 7 lc " +
                          std::to_string(color) + " title '" + label + "'");
-        if (fit) {
+        if (fit && fit->gamma && fit->phi_inf) {
           // The law of model.md with this group's γ, φ_∞, a and b.
           const double d = bead_diameter(*group.front());
           char law[256];
           std::snprintf(law, sizeof law,
                         "sqrt(2)*%.10g*sqrt(%.10g*%g)*%.10g*x**1.5/(pi*%.10g**2/4)",
-                        std::beta(0.5, 1.0 + fit->mean_a + fit->mean_b), fit->gamma.value, g,
-                        fit->phi_inf.value, d);
+                        std::beta(0.5, 1.0 + fit->mean_a + fit->mean_b), fit->gamma->value, g,
+                        fit->phi_inf->value, d);
           series.push_back(std::string(law) + " with lines dt 2 lc " + std::to_string(color) +
                            " title 'law, {/Symbol g} = " +
-                           num(std::round(fit->gamma.value * 1000) / 1000) + "'");
+                           num(std::round(fit->gamma->value * 1000) / 1000) + "'");
         }
       } else {
         series.push_back(quoted(data) + " using 1:4 axes x1y1 with points pt 7 lc " +
                          std::to_string(color) + " title 'v_c, " + label + "'");
         series.push_back(quoted(data) + " using 1:5 axes x1y2 with points pt 5 lc " +
                          std::to_string(color) + " title '{/Symbol f}_c'");
-        if (fit) {
-          series.push_back("sqrt(2*" + num(fit->gamma.value) + "*" + num(g) +
+        if (fit && fit->gamma) {
+          series.push_back("sqrt(2*" + num(fit->gamma->value) + "*" + num(g) +
                            "*x) axes x1y1 with lines lc " + std::to_string(color) +
                            " title 'sqrt(2{/Symbol g}gR)'");
+        }
+        if (fit && fit->phi_inf) {
           series.push_back(
-              num(fit->phi_inf.value) + "*(1-" + num(fit->alpha1.value) + "*exp(-x/" +
-              num(fit->alpha2_cm.value) + ")) axes x1y2 with lines dt 2 lc " +
+              num(fit->phi_inf->value) + "*(1-" + num(fit->alpha1->value) + "*exp(-x/" +
+              num(fit->alpha2_cm->value) + ")) axes x1y2 with lines dt 2 lc " +
               std::to_string(color) +
               " title '{/Symbol f}_{/Symbol \\245}(1-{/Symbol a}_1e^{-R/{/Symbol a}_2})'");
         }

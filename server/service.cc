@@ -636,9 +636,10 @@ grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
         const double d =
             nlohmann::json::parse(runs.front().parameters_json).value("diameter_cm", 0.1);
         const auto fit = measure::fit_across_runs(summaries, d);
-        auto set = [](v1::FitValue* out, const measure::FitValue& v) {
-          out->set_value(v.value);
-          out->set_error(v.error);
+        auto set = [](v1::FitValue* out, const std::optional<measure::FitValue>& v) {
+          if (!v) return;
+          out->set_value(v->value);
+          out->set_error(v->error);
         };
         set(g->mutable_gamma(), fit.gamma);
         set(g->mutable_phi_inf(), fit.phi_inf);
@@ -648,6 +649,8 @@ grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
         set(g->mutable_beverloo_k(), fit.beverloo_k);
         for (double p : fit.predicted_beads_per_s) g->add_predicted_beads_per_s(p);
         g->set_pearson_r(fit.pearson_r);
+        for (const auto& e : fit.errors)
+          g->set_error(g->error().empty() ? e : g->error() + "; " + e);
       } catch (const std::exception& e) {
         g->set_error(e.what());
       }

@@ -15,6 +15,7 @@ add_executable(unit_tests
   unit/job_queue_test.cc
   unit/cli_errors_test.cc
   unit/cli_query_test.cc
+  unit/cli_analysis_test.cc
 )
 target_link_libraries(unit_tests PRIVATE siloflow_cli_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>")

@@ -87,12 +87,12 @@ TEST(CrossRunFit, RecoversGammaPhiInfinityAndBeverloo) {
     runs.push_back({r, q, phi_c, v_c, a, b});
   }
   const CrossRunFit fit = fit_across_runs(runs, d);
-  EXPECT_NEAR(fit.gamma.value, gamma, 1e-6);
-  EXPECT_NEAR(fit.phi_inf.value, phi_inf, 1e-6);
-  EXPECT_NEAR(fit.alpha1.value, a1, 1e-5);
-  EXPECT_NEAR(fit.alpha2_cm.value, a2, 1e-5);
-  EXPECT_NEAR(fit.beverloo_c.value, 800.0, 1e-3);
-  EXPECT_NEAR(fit.beverloo_k.value, 1.5, 1e-5);
+  EXPECT_NEAR(fit.gamma->value, gamma, 1e-6);
+  EXPECT_NEAR(fit.phi_inf->value, phi_inf, 1e-6);
+  EXPECT_NEAR(fit.alpha1->value, a1, 1e-5);
+  EXPECT_NEAR(fit.alpha2_cm->value, a2, 1e-5);
+  EXPECT_NEAR(fit.beverloo_c->value, 800.0, 1e-3);
+  EXPECT_NEAR(fit.beverloo_k->value, 1.5, 1e-5);
   // The law's prediction, by hand for R = 1 cm: √2 B(1/2, 1+a+b) sqrt(γ g) φ_∞ R^1.5 / (π d²/4).
   const double expected = std::sqrt(2.0) * std::beta(0.5, 1.0 + a + b) * std::sqrt(gamma * g) *
                           phi_inf / (std::numbers::pi * d * d / 4.0);
@@ -100,10 +100,18 @@ TEST(CrossRunFit, RecoversGammaPhiInfinityAndBeverloo) {
   EXPECT_GT(fit.pearson_r, 0.99);  // both grow as R^1.5 near enough
 }
 
-TEST(CrossRunFit, NeedsEnoughRuns) {
-  EXPECT_THROW(
-      fit_across_runs({{1.0, 7000, 0.7, 60, 0.5, 0.1}, {1.5, 12000, 0.75, 70, 0.5, 0.1}}, 0.1),
-      FitError);
+TEST(CrossRunFit, FitsWhatTheDataSupportAndSaysWhyNotTheRest) {
+  // Two runs fix γ (one parameter) but not φ_c(R) (three) nor Beverloo's C and k (two).
+  const auto fit =
+      fit_across_runs({{1.0, 7000, 0.7, 60, 0.5, 0.1}, {1.5, 12000, 0.75, 70, 0.5, 0.1}}, 0.1);
+  EXPECT_TRUE(fit.gamma);
+  EXPECT_FALSE(fit.phi_inf);
+  EXPECT_FALSE(fit.beverloo_c);
+  ASSERT_EQ(fit.errors.size(), 2u);
+  EXPECT_EQ(fit.errors[0],
+            "phi_c(R) = phi_inf (1 - alpha1 exp(-R/alpha2)): 2 points cannot fix 3 parameters");
+  EXPECT_TRUE(fit.predicted_beads_per_s.empty());
+  EXPECT_THROW(fit_across_runs({}, 0.1), FitError);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 // and the 2-D Beverloo law Q = C (D − k d)^{3/2}.
 #pragma once
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "worker/measure/least_squares.h"
@@ -16,17 +18,20 @@ struct RunSummary {
   double phi_c, v_c_cm_s, a, b;  // the run's profile fits
 };
 
+// Each of the three fits stands alone: one that the data cannot support is left empty and says
+// why in `errors`; the law's prediction needs γ and φ_∞.
 struct CrossRunFit {
-  FitValue phi_inf, alpha1, alpha2_cm;        // φ_c(R)
-  FitValue gamma;                             // v_c(R)
-  FitValue beverloo_c, beverloo_k;            // Q = C (D − k d)^{3/2}, C in beads/(s·cm^{3/2})
+  std::optional<FitValue> phi_inf, alpha1, alpha2_cm;  // φ_c(R)
+  std::optional<FitValue> gamma;                       // v_c(R)
+  std::optional<FitValue> beverloo_c, beverloo_k;  // Q = C (D − k d)^{3/2}, C in beads/(s·cm^{3/2})
+  std::vector<std::string> errors;
   double mean_a = 0, mean_b = 0;              // the exponents the law uses (mean over the runs)
-  std::vector<double> predicted_beads_per_s;  // the law, per run
+  std::vector<double> predicted_beads_per_s;  // the law, per run (empty without γ and φ_∞)
   std::vector<double> ratio;                  // measured / predicted, per run
   double pearson_r = 0;                       // measured vs predicted
 };
 
-// Needs at least 4 runs with distinct R for the three-parameter φ_c(R); throws FitError otherwise.
+// Throws FitError only when no run has what the fits need.
 CrossRunFit fit_across_runs(const std::vector<RunSummary>& runs, double bead_diameter_cm);
 
 }  // namespace siloflow::measure

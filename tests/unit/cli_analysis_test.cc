@@ -1,0 +1,114 @@
+// `siloflow export`, `fit` and `plot` on a store filled by four real (tiny) embedded runs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int status;
+  std::string out;
+};
+
+Outcome cli(const std::string& args) {
+  const std::string command = std::string(SILOFLOW_CLI_PATH) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (pipe && fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int raw = pipe ? pclose(pipe) : -1;
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+}
+
+class CliAnalysis : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("siloflow_analysis_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    db_ = (dir_ / "runs.sqlite").string();
+    for (const char* r : {"0.3cm", "0.35cm", "0.4cm", "0.45cm"}) {
+      const auto o = cli(std::string("run --width 3cm --beads 500 --reinject --blocks 4 "
+                                     "--settle-time 0.05s --quiet --threads 2 --db ") +
+                         db_ + " --radius " + r);
+      ASSERT_EQ(o.status, 0) << o.out;
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static fs::path dir_;
+  static std::string db_;
+};
+
+fs::path CliAnalysis::dir_;
+std::string CliAnalysis::db_;
+
+TEST_F(CliAnalysis, EveryPlotIsARealPng) {
+  for (const char* kind : {"flow-rate", "profiles", "centre", "wall-friction", "fluctuations"}) {
+    const auto png = dir_ / (std::string(kind) + ".png");
+    const auto o = cli(std::string("plot ") + kind + " --db " + db_ + " --out " + png.string());
+    ASSERT_EQ(o.status, 0) << kind << ": " << o.out;
+    std::ifstream in(png, std::ios::binary);
+    std::string head(8, '\0');
+    in.read(head.data(), 8);
+    EXPECT_EQ(head, std::string("\x89PNG\r\n\x1a\n", 8)) << kind;
+    EXPECT_GT(fs::file_size(png), 10000u) << kind << ": a figure, not an empty frame";
+  }
+}
+
+TEST_F(CliAnalysis, ExportRoundTripsTheStore) {
+  const auto csv = cli("export --db " + db_ + " --what runs --format csv");
+  ASSERT_EQ(csv.status, 0) << csv.out;
+  std::istringstream lines(csv.out);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header.rfind("run_id,beta_deg,orifice_radius_cm,gap_over_d,wall_friction,", 0), 0u);
+  int rows = 0;
+  for (std::string l; std::getline(lines, l);) rows += !l.empty();
+  EXPECT_EQ(rows, 4);  // CSV rows = runs in the store
+  const auto json = nlohmann::json::parse(cli("export --db " + db_ + " --format json").out);
+  ASSERT_EQ(json.size(), 4u);
+  EXPECT_DOUBLE_EQ(json[0]["orifice_radius_cm"].get<double>(), 0.3);
+  const auto blocks =
+      cli("export --db " + db_ + " --what blocks --out " + (dir_ / "blocks.csv").string());
+  ASSERT_EQ(blocks.status, 0);
+  std::ifstream in(dir_ / "blocks.csv");
+  int block_rows = -1;  // the header
+  for (std::string l; std::getline(in, l);) ++block_rows;
+  EXPECT_EQ(block_rows, 16);  // 4 runs × 4 blocks
+  const auto crossings = cli("export --db " + db_ + " --what crossings --radius 0.3cm");
+  EXPECT_EQ(crossings.out.rfind("run_id,t_s,x_cm,vx_cm_s,vz_cm_s\n", 0), 0u);
+}
+
+TEST_F(CliAnalysis, FitsAcrossTheRuns) {
+  const auto o = cli("fit --db " + db_ + " --json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto groups = nlohmann::json::parse(o.out);
+  ASSERT_EQ(groups.size(), 1u);  // one (β, ε, μ_w)
+  ASSERT_TRUE(groups[0]["gamma"].is_object()) << groups[0].dump();
+  // v_c ≈ sqrt(2 γ g R) with γ of order one (the paper: 0.98 to 1.18).
+  EXPECT_GT(groups[0]["gamma"]["value"].get<double>(), 0.5);
+  EXPECT_LT(groups[0]["gamma"]["value"].get<double>(), 3.0);
+  EXPECT_EQ(groups[0]["runs"].size(), 4u);
+  EXPECT_NE(cli("fit --db " + db_).out.find("Beverloo"), std::string::npos);
+}
+
+TEST_F(CliAnalysis, UsageErrors) {
+  const auto kind = cli("plot histogram --db " + db_ + " --out x.png");
+  EXPECT_EQ(kind.status, 2);
+  EXPECT_EQ(kind.out,
+            "siloflow plot: 'histogram' is not a plot (flow-rate, profiles, centre, "
+            "wall-friction, fluctuations)\n");
+  EXPECT_EQ(cli("export --db " + db_ + " --format xml").status, 2);
+  EXPECT_EQ(cli("export --db " + db_ + " --what everything").status, 2);
+}
+
+}  // namespace
