@@ -1,5 +1,6 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+find_package(tomlplusplus CONFIG REQUIRED)
 
 add_library(siloflow_cli_core
   units.cc
@@ -10,7 +11,7 @@ add_library(siloflow_cli_core
   sweep_command.cc
   analysis_commands.cc
 )
-target_link_libraries(siloflow_cli_core PUBLIC siloflow_report siloflow_api CLI11::CLI11)
+target_link_libraries(siloflow_cli_core PUBLIC siloflow_report siloflow_api CLI11::CLI11 tomlplusplus::tomlplusplus)
 siloflow_warnings(siloflow_cli_core)
 
 add_executable(siloflow main.cc)

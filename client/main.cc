@@ -168,6 +168,13 @@ int main(int argc, char** argv) {
   show->add_flag("--json", query.json, "The whole run as one JSON object")->group("Output");
   show->footer("Example: siloflow show 12 --local --json");
 
+  CLI::App* config = app.add_subcommand("config", "Show the server, token and store in effect");
+  server.add_to(*config);
+  std::string shell;
+  CLI::App* completion = app.add_subcommand("completion", "Print a shell completion script");
+  completion->add_option("SHELL", shell, "bash")->required()->check(CLI::IsMember({"bash"}));
+  completion->footer("Example: source <(siloflow completion bash)");
+
   siloflow::cli::ExportOptions export_options;
   CLI::App* exporter = app.add_subcommand("export", "Write runs, blocks, profiles or crossings");
   query.add_filters(*exporter);
@@ -234,6 +241,26 @@ int main(int argc, char** argv) {
       req.set_skip_cache(skip_cache);
       siloflow::cli::Remote remote(server);
       return siloflow::cli::submit_command(remote, req, submit_json, follow);
+    }
+    if (config->parsed()) return siloflow::cli::config_command(server);
+    if (completion->parsed()) {
+      // Subcommands and their options, read off the parser itself so it never goes stale.
+      std::printf(
+          "# bash completion for siloflow\n_siloflow() {\n  local cur=${COMP_WORDS[COMP_CWORD]}\n"
+          "  if [ $COMP_CWORD -eq 1 ]; then\n    COMPREPLY=($(compgen -W \"");
+      for (const auto* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+        std::printf("%s ", sub->get_name().c_str());
+      }
+      std::printf("\" -- \"$cur\"))\n    return\n  fi\n  case ${COMP_WORDS[1]} in\n");
+      for (const auto* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+        std::printf("    %s) COMPREPLY=($(compgen -W \"", sub->get_name().c_str());
+        for (const auto* opt : sub->get_options()) {
+          for (const auto& name : opt->get_lnames()) std::printf("--%s ", name.c_str());
+        }
+        std::printf("\" -- \"$cur\")) ;;\n");
+      }
+      std::printf("  esac\n}\ncomplete -F _siloflow siloflow\n");
+      return 0;
     }
     if (exporter->parsed()) {
       return siloflow::cli::export_command(siloflow::cli::fetch_whole_runs(query, server),

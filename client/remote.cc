@@ -4,8 +4,10 @@
 #include <grpcpp/grpcpp.h>
 #include <unistd.h>
 
+#include <toml++/toml.h>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -57,15 +59,67 @@ void ServerOptions::add_to(CLI::App& c) {
   c.add_option("--token", token, "Your token (default $SILOFLOW_TOKEN)")->group("Server");
 }
 
+std::string config_file_path() {
+  std::filesystem::path base;
+  if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x) {
+    base = x;
+  } else if (const char* h = std::getenv("HOME"); h && *h) {
+    base = std::filesystem::path(h) / ".config";
+  }
+  return (base / "siloflow" / "config.toml").string();
+}
+
+ServerOptions::Resolved ServerOptions::resolve() const {
+  Resolved r;
+  auto pick = [](const std::string& flag, const char* env, const char* key, std::string& value,
+                 std::string& from) {
+    if (!flag.empty()) {
+      value = flag, from = "command line";
+      return;
+    }
+    if (const char* e = std::getenv(env); e && *e) {
+      value = e, from = std::string("$") + env;
+      return;
+    }
+    const std::string path = config_file_path();
+    if (!std::filesystem::exists(path)) return;
+    try {
+      const auto table = toml::parse_file(path);
+      if (auto v = table[key].value<std::string>()) value = *v, from = path;
+    } catch (const toml::parse_error& e) {
+      throw UsageError(path + ": " + std::string(e.description()));
+    }
+  };
+  pick(server, "SILOFLOW_SERVER", "server", r.server, r.server_from);
+  pick(token, "SILOFLOW_TOKEN", "token", r.token, r.token_from);
+  return r;
+}
+
 bool ServerOptions::configured() const {
-  return !server.empty() || (std::getenv("SILOFLOW_SERVER") && *std::getenv("SILOFLOW_SERVER"));
+  return !resolve().server.empty();
+}
+
+int config_command(const ServerOptions& o) {
+  const auto r = o.resolve();
+  auto masked = [](const std::string& t) {
+    return t.empty() ? std::string("(none)")
+                     : t.substr(0, std::min<std::size_t>(3, t.size())) + std::string(8, '*');
+  };
+  std::printf("server      %s%s\n",
+              r.server.empty() ? "(none: queries use the local store)" : r.server.c_str(),
+              r.server_from.empty() ? "" : ("   from " + r.server_from).c_str());
+  std::printf("token       %s%s\n", masked(r.token).c_str(),
+              r.token_from.empty() ? "" : ("   from " + r.token_from).c_str());
+  std::printf("config file %s%s\n", config_file_path().c_str(),
+              std::filesystem::exists(config_file_path()) ? "" : " (absent)");
+  std::printf("local store %s\n", storage::default_store_path().c_str());
+  return 0;
 }
 
 Remote::Remote(const ServerOptions& o) {
-  address_ = o.server;
-  if (address_.empty() && std::getenv("SILOFLOW_SERVER")) address_ = std::getenv("SILOFLOW_SERVER");
-  token_ = o.token;
-  if (token_.empty() && std::getenv("SILOFLOW_TOKEN")) token_ = std::getenv("SILOFLOW_TOKEN");
+  const auto r = o.resolve();
+  address_ = r.server;
+  token_ = r.token;
   if (address_.empty()) {
     throw UsageError(
         "no server: give --server HOST:PORT or set SILOFLOW_SERVER (or run "

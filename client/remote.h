@@ -11,12 +11,22 @@
 
 namespace siloflow::cli {
 
+// Where the server is and who the user is: a flag, else $SILOFLOW_SERVER / $SILOFLOW_TOKEN, else
+// `server` / `token` in the user's config file ($XDG_CONFIG_HOME/siloflow/config.toml).
 struct ServerOptions {
-  std::string server;  // flag; else $SILOFLOW_SERVER
-  std::string token;   // flag; else $SILOFLOW_TOKEN
+  std::string server, token;  // the flags
   void add_to(CLI::App& command);
-  bool configured() const;  // a server is named by flag or environment
+  bool configured() const;  // a server is named somewhere
+
+  struct Resolved {
+    std::string server, server_from, token, token_from;
+  };
+  Resolved resolve() const;
 };
+
+std::string config_file_path();
+// `siloflow config`: what is in effect and where it came from, the token masked.
+int config_command(const ServerOptions& options);
 
 class Remote {
  public:

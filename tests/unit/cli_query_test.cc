@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -116,6 +117,35 @@ TEST_F(CliQuery, FilterMistakesAreUsageErrors) {
   }
   EXPECT_EQ(cli("show 99 --db " + db_).status, 1);
   EXPECT_EQ(cli("runs --db " + db_ + " --bogus").status, 2);
+}
+
+TEST(CliConfig, FlagsThenEnvironmentThenConfigFile) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("siloflow_config_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir / "siloflow");
+  std::ofstream(dir / "siloflow" / "config.toml")
+      << "server = \"lab:7421\"\ntoken = \"secret-token\"\n";
+  const std::string env =
+      "env -u SILOFLOW_SERVER -u SILOFLOW_TOKEN XDG_CONFIG_HOME=" + dir.string();
+  auto run = [&](const std::string& args) {
+    const std::string command = env + " " + SILOFLOW_CLI_PATH + " " + args + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    std::string out;
+    std::array<char, 512> buffer{};
+    while (pipe && fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
+    pclose(pipe);
+    return out;
+  };
+  const auto from_file = run("config");
+  EXPECT_NE(
+      from_file.find("server      lab:7421   from " + (dir / "siloflow" / "config.toml").string()),
+      std::string::npos)
+      << from_file;
+  EXPECT_NE(from_file.find("token       sec********"), std::string::npos) << from_file;
+  EXPECT_EQ(from_file.find("secret-token"), std::string::npos) << "the token must be masked";
+  const auto flag = run("config --server other:1");
+  EXPECT_NE(flag.find("server      other:1   from command line"), std::string::npos) << flag;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
