@@ -133,11 +133,12 @@ int main(int argc, char** argv) {
 
   std::string watch_job;
   bool watch_json = false;
-  CLI::App* watch = app.add_subcommand("watch", "Follow a job: progress, blocks, result");
-  watch->add_option("JOB", watch_job, "The job's id")->required();
+  CLI::App* watch =
+      app.add_subcommand("watch", "Follow a job (progress, blocks, result) or a whole sweep");
+  watch->add_option("JOB", watch_job, "A job's id, or a sweep's (s...)")->required();
   server.add_to(*watch);
   watch->add_flag("--json", watch_json, "One JSON event per line")->group("Output");
-  watch->footer("Example: siloflow watch 17");
+  watch->footer("Example: siloflow watch 17     siloflow watch s82b2d65788e3");
 
   std::string jobs_state;
   bool jobs_mine = false, jobs_json = false;
@@ -159,7 +160,8 @@ int main(int argc, char** argv) {
   server.add_to(*runs);
   runs->add_flag("--json", query.json, "An array of runs as JSON")->group("Output");
   runs->add_flag("--csv", query.csv, "CSV with a header that names units")->group("Output");
-  runs->footer("Example: siloflow runs --local --radius 0.5cm..1cm --wall-friction 0.23");
+  runs->add_option("--sort", query.sort, "Order by id, beta, R, gap, mu_w or Q")->group("Output");
+  runs->footer("Example: siloflow runs --radius 0.5cm..1cm --wall-friction 0.23 --sort R");
   std::int64_t run_id = 0;
   CLI::App* show = app.add_subcommand("show", "Every parameter and result of one stored run");
   show->add_option("RUN", run_id, "The run's id (see siloflow runs)")->required();

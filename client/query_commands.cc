@@ -1,8 +1,10 @@
 #include "client/query_commands.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "client/units.h"
@@ -115,7 +117,22 @@ int runs_command(const QueryOptions& o) {
   return 0;
 }
 
-void print_runs(const std::vector<storage::RunRecord>& runs, const QueryOptions& o) {
+void print_runs(const std::vector<storage::RunRecord>& unsorted, const QueryOptions& o) {
+  static const std::map<std::string, double (*)(const storage::RunRecord&)> keys = {
+      {"id", [](const storage::RunRecord& r) { return static_cast<double>(r.id); }},
+      {"beta", [](const storage::RunRecord& r) { return r.beta_deg; }},
+      {"R", [](const storage::RunRecord& r) { return r.orifice_radius_cm; }},
+      {"gap", [](const storage::RunRecord& r) { return r.gap_over_d; }},
+      {"mu_w", [](const storage::RunRecord& r) { return r.wall_friction; }},
+      {"Q", [](const storage::RunRecord& r) { return r.flow_rate_beads_per_s.value_or(-1.0); }},
+  };
+  const auto key = keys.find(o.sort);
+  if (key == keys.end()) {
+    throw UsageError("--sort: '" + o.sort + "' is not a column (id, beta, R, gap, mu_w, Q)");
+  }
+  std::vector<storage::RunRecord> runs = unsorted;
+  std::stable_sort(runs.begin(), runs.end(),
+                   [&](const auto& a, const auto& b) { return key->second(a) < key->second(b); });
   if (o.json) {
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
     for (const auto& r : runs) out.push_back(run_summary_json(r));

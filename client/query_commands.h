@@ -13,8 +13,9 @@ namespace siloflow::cli {
 struct QueryOptions {
   std::string beta, radius, gap, wall_friction, state, owner;
   std::string db;      // empty: the per-user default store
-  bool local = false;  // this machine's store (the only one until the server client lands)
+  bool local = false;  // this machine's store, even when a server is configured
   bool json = false, csv = false;
+  std::string sort = "id";  // id, beta, R, gap, mu_w, Q
 
   void add_filters(CLI::App& command);
   void add_store(CLI::App& command);

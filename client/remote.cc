@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -172,7 +173,75 @@ int submit_command(Remote& remote, const v1::SubmitRequest& request, bool json, 
   return watch ? watch_command(remote, job.job_id(), json) : 0;
 }
 
+namespace {
+
+// A sweep's jobs, followed by polling the job list: counts and an overall bar.
+int watch_sweep(Remote& remote, const std::string& sweep_id, bool json) {
+  const bool terminal_display = !json && isatty(fileno(stdout));
+  std::string last_line;
+  for (;;) {
+    v1::ListJobsRequest req;
+    req.set_sweep_id(sweep_id);
+    req.set_page_size(1000);
+    std::map<std::string, int> counts;
+    int total = 0, bad = 0;
+    for (;;) {
+      grpc::ClientContext ctx;
+      remote.authorize(ctx);
+      v1::ListJobsResponse resp;
+      const auto status = remote.stub().List(&ctx, req, &resp);
+      if (!status.ok()) return remote.report("watch", status);
+      for (const auto& j : resp.jobs()) {
+        ++counts[state_word(j.state())];
+        ++total;
+        bad += j.state() > v1::JOB_STATE_SUCCEEDED;
+      }
+      if (resp.next_page_token().empty()) break;
+      req.set_page_token(resp.next_page_token());
+    }
+    if (total == 0) {
+      std::fprintf(stderr, "siloflow watch: no jobs in sweep %s\n", sweep_id.c_str());
+      return 1;
+    }
+    const int done =
+        counts["succeeded"] + counts["failed"] + counts["cancelled"] + counts["clogged"];
+    const int running = counts["running"] + counts["leased"];
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "sweep %s: %d/%d done (%d failed/cancelled/clogged), %d running, %d queued",
+                  sweep_id.c_str(), done, total, bad, running, counts["queued"]);
+    if (line != last_line) {
+      if (json) {
+        std::cout << nlohmann::json{{"sweep_id", sweep_id},
+                                    {"jobs", total},
+                                    {"done", done},
+                                    {"running", running},
+                                    {"queued", counts["queued"]},
+                                    {"failed_cancelled_clogged", bad}}
+                         .dump()
+                  << "\n";
+      } else if (terminal_display) {
+        const int filled = 20 * done / total;
+        std::printf("\r\033[K[%s%s] %s", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                    std::string(static_cast<std::size_t>(20 - filled), '.').c_str(), line);
+      } else {
+        std::printf("%s\n", line);
+      }
+      std::fflush(stdout);
+      last_line = line;
+    }
+    if (done == total) {
+      if (terminal_display) std::printf("\n");
+      return bad > 0 ? 1 : 0;
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+}
+
+}  // namespace
+
 int watch_command(Remote& remote, const std::string& job_id, bool json) {
+  if (!job_id.empty() && job_id[0] == 's') return watch_sweep(remote, job_id, json);
   // Reattach after a broken stream (server restart, network): the server sends the current state
   // first, so nothing is missed but transient progress.
   const bool terminal_display = !json && isatty(fileno(stdout));
@@ -203,7 +272,8 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
                                : double(p.blocks_measured()) / std::max(1, p.blocks_wanted());
           const int filled = static_cast<int>(std::clamp(f, 0.0, 1.0) * 20 + 0.5);
           std::printf(
-              "[%s%s] %-11s t = %6.3f s  beads above exit %7lld  blocks %3d/%-3d  Q = %6.0f",
+              "[%s%s] %-11s t = %6.3f s  beads above exit %7lld  blocks %3d/%-3d  Q = %6.0f "
+              "beads/s",
               std::string(static_cast<std::size_t>(filled), '#').c_str(),
               std::string(static_cast<std::size_t>(20 - filled), '.').c_str(), p.phase().c_str(),
               p.phase_time_s(), static_cast<long long>(p.beads_above_exit()), p.blocks_measured(),

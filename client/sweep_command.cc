@@ -132,9 +132,7 @@ int sweep_command(Remote& remote, const RunOptions& base, const SweepOptions& o,
                 sweep.job_ids(0).c_str(), sweep.job_ids(sweep.job_ids_size() - 1).c_str());
   }
   if (!o.watch) return 0;
-  int rc = 0;
-  for (const auto& id : sweep.job_ids()) rc = std::max(rc, watch_command(remote, id, o.json));
-  return rc;
+  return watch_command(remote, sweep.sweep_id(), o.json);
 }
 
 }  // namespace siloflow::cli
