@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "client/units.h"
+#include "proto/spec_convert.h"
 
 namespace siloflow::cli {
 namespace {
@@ -28,24 +29,8 @@ std::string to_json(const google::protobuf::Message& m) {
 }
 
 const char* state_word(v1::JobState s) {
-  switch (s) {
-    case v1::JOB_STATE_QUEUED:
-      return "queued";
-    case v1::JOB_STATE_LEASED:
-      return "leased";
-    case v1::JOB_STATE_RUNNING:
-      return "running";
-    case v1::JOB_STATE_SUCCEEDED:
-      return "succeeded";
-    case v1::JOB_STATE_FAILED:
-      return "failed";
-    case v1::JOB_STATE_CANCELLED:
-      return "cancelled";
-    case v1::JOB_STATE_CLOGGED:
-      return "clogged";
-    default:
-      return "unknown";
-  }
+  const char* name = api::job_state_name(s);
+  return *name ? name : "unknown";
 }
 
 bool terminal(v1::JobState s) {
@@ -309,16 +294,8 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
 int jobs_command(Remote& remote, const std::string& state, bool mine, bool json) {
   v1::ListJobsRequest req;
   if (!state.empty()) {
-    v1::JobState s;
-    if (!v1::JobState_Parse(
-            "JOB_STATE_" +
-                [&] {
-                  std::string up = state;
-                  for (auto& c : up)
-                    c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-                  return up;
-                }(),
-            &s)) {
+    const v1::JobState s = api::job_state_from_name(state);
+    if (s == v1::JOB_STATE_UNSPECIFIED) {
       throw UsageError("--state: '" + state +
                        "' is not a job state (queued, leased, running, succeeded, failed, "
                        "cancelled, clogged)");

@@ -11,4 +11,9 @@ run::DischargeSpec to_discharge_spec(const v1::JobSpec& spec);
 // threads = 0 leaves the choice to the worker.
 v1::JobSpec to_job_spec(const run::DischargeSpec& spec, int threads);
 
+// The job states' names as the store keeps them (queued, leased, running, succeeded, failed,
+// cancelled, clogged), and back; an unknown name is JOB_STATE_UNSPECIFIED, an unknown state "".
+const char* job_state_name(v1::JobState state);
+v1::JobState job_state_from_name(const std::string& name);
+
 }  // namespace siloflow::api

@@ -67,6 +67,10 @@ std::vector<pid_t> start_local_workers(const Options& o, const std::string& addr
   for (int i = 0; i < o.local_workers; ++i) {
     const pid_t pid = fork();
     if (pid == 0) {
+      // siloflowd blocks SIGTERM to sigwait for it; the worker must receive it again.
+      sigset_t none;
+      sigemptyset(&none);
+      sigprocmask(SIG_SETMASK, &none, nullptr);
       setenv("SILOFLOW_TOKEN", worker_token.c_str(), 1);
       const std::string threads = std::to_string(o.worker_threads);
       execl(exe.c_str(), exe.c_str(), "--server", address.c_str(), "--threads", threads.c_str(),
@@ -163,7 +167,17 @@ int main(int argc, char** argv) {
   for (pid_t pid : workers) kill(pid, SIGTERM);
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   state.reset();  // the store thread finishes its queued writes
-  for (pid_t pid : workers) waitpid(pid, nullptr, 0);
+  // Workers stop within a second or two (a running job is cancelled); past 10 s they are killed.
+  for (pid_t pid : workers) {
+    int status = 0;
+    for (int i = 0; i < 100 && waitpid(pid, &status, WNOHANG) == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (waitpid(pid, &status, WNOHANG) == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
   spdlog::info("siloflowd stopped");
   return 0;
 }

@@ -16,38 +16,6 @@
 namespace siloflow::server {
 namespace {
 
-v1::JobState state_enum(const std::string& s) {
-  if (s == "queued") return v1::JOB_STATE_QUEUED;
-  if (s == "leased") return v1::JOB_STATE_LEASED;
-  if (s == "running") return v1::JOB_STATE_RUNNING;
-  if (s == "succeeded") return v1::JOB_STATE_SUCCEEDED;
-  if (s == "failed") return v1::JOB_STATE_FAILED;
-  if (s == "cancelled") return v1::JOB_STATE_CANCELLED;
-  if (s == "clogged") return v1::JOB_STATE_CLOGGED;
-  return v1::JOB_STATE_UNSPECIFIED;
-}
-
-std::string state_name(v1::JobState s) {
-  switch (s) {
-    case v1::JOB_STATE_QUEUED:
-      return "queued";
-    case v1::JOB_STATE_LEASED:
-      return "leased";
-    case v1::JOB_STATE_RUNNING:
-      return "running";
-    case v1::JOB_STATE_SUCCEEDED:
-      return "succeeded";
-    case v1::JOB_STATE_FAILED:
-      return "failed";
-    case v1::JOB_STATE_CANCELLED:
-      return "cancelled";
-    case v1::JOB_STATE_CLOGGED:
-      return "clogged";
-    default:
-      return "";
-  }
-}
-
 std::optional<std::int64_t> parse_id(const std::string& text) {
   if (text.empty() || text.size() > 18) return std::nullopt;
   for (char c : text) {
@@ -244,7 +212,7 @@ v1::Job SiloflowState::to_proto(const storage::JobRow& row) {
   j.set_job_id(std::to_string(row.id));
   j.set_job_key(row.job_key);
   j.set_owner(row.owner);
-  j.set_state(state_enum(row.state));
+  j.set_state(api::job_state_from_name(row.state));
   j.set_priority(row.priority);
   j.mutable_spec()->ParseFromString(row.spec);
   j.set_created_at(row.created_at);
@@ -512,7 +480,7 @@ grpc::ServerUnaryReactor* ClientService::List(grpc::CallbackServerContext* ctx,
   (void)who;
   s_.executor().post([this, req, resp, reactor] {
     storage::JobFilter f;
-    if (req->has_state()) f.state = state_name(req->state());
+    if (req->has_state()) f.state = api::job_state_name(req->state());
     if (req->has_owner()) f.owner = req->owner();
     if (!req->sweep_id().empty()) f.sweep_id = req->sweep_id();
     f.after_id = parse_id(req->page_token()).value_or(0);

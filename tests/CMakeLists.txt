@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 include(GoogleTest)
 
 # Fast unit tests: contact law, geometry, probes, units, the CLI's errors. Also run under ASan/UBSan.
@@ -15,13 +16,22 @@ add_executable(unit_tests
   unit/job_queue_test.cc
   unit/cli_errors_test.cc
   unit/cli_query_test.cc
-  unit/cli_analysis_test.cc
 )
 target_link_libraries(unit_tests PRIVATE siloflow_cli_core GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>")
 add_dependencies(unit_tests siloflow)
 siloflow_warnings(unit_tests)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+# The analysis commands on a store of real (tiny) runs: seconds of simulation, so kept out of the
+# sanitizer build with the physics tests.
+add_executable(cli_analysis_tests unit/cli_analysis_test.cc)
+target_link_libraries(cli_analysis_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(cli_analysis_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>")
+target_include_directories(cli_analysis_tests PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(cli_analysis_tests siloflow)
+siloflow_warnings(cli_analysis_tests)
+gtest_discover_tests(cli_analysis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics TIMEOUT 600)
 
 # Physics validation: real packings and discharges, minutes of CPU. Labelled so the sanitizer build
 # can leave them out.

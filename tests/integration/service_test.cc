@@ -79,13 +79,22 @@ class Cluster : public ::testing::Test {
     }
     fs::remove_all(dir_);
   }
-  void start_server() {
+  void start_server(const std::vector<std::string>& extra = {}) {
     const std::string log = (dir_ / "server.log").string();
     fs::remove(log);
-    server_ = spawn(
-        {SILOFLOWD, "--listen", "127.0.0.1:0", "--db", (dir_ / "runs.sqlite").string(), "--tokens",
-         (dir_ / "tokens.txt").string(), "--lease-grace-ms", "1000", "--sync-interval-ms", "300"},
-        log);
+    std::vector<std::string> args = {SILOFLOWD,
+                                     "--listen",
+                                     "127.0.0.1:0",
+                                     "--db",
+                                     (dir_ / "runs.sqlite").string(),
+                                     "--tokens",
+                                     (dir_ / "tokens.txt").string(),
+                                     "--lease-grace-ms",
+                                     "1000",
+                                     "--sync-interval-ms",
+                                     "300"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    server_ = spawn(args, log);
     const std::regex listening("listening on (127\\.0\\.0\\.1:[0-9]+)");
     for (int i = 0; i < 200 && address_.empty(); ++i) {
       std::ifstream in(log);
@@ -347,6 +356,19 @@ TEST_F(Cluster, AKilledServerRestartsWithItsRunsAndQueue) {
   // A watcher reattaches and sees the queued job through once a worker comes.
   start_worker();
   EXPECT_EQ(cli("watch " + queued.job_id()).status, 0);
+}
+
+TEST_F(Cluster, LocalWorkersRunJobsAndStopWithTheServer) {
+  kill(server_, SIGTERM);
+  ASSERT_EQ(wait_exit(server_, 10s), 0);
+  address_.clear();
+  start_server({"--local-workers", "1"});
+  siloflow::v1::SubmitRequest req;
+  *req.mutable_spec() = tiny();
+  siloflow::v1::Job job;
+  ASSERT_TRUE(call_submit("tok-ana", req, &job).ok());
+  EXPECT_EQ(wait_for(job.job_id(), 60s).state(), siloflow::v1::JOB_STATE_SUCCEEDED);
+  // SIGTERM reaches the local workers too, and siloflowd exits 0 (checked in TearDown).
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// `siloflow export`, `fit` and `plot` on a store filled by four real (tiny) embedded runs.
+// `siloflow export`, `fit` and `plot` on a store filled by four real (tiny) embedded runs. One
+// test body, so that the runs are made once per process (ctest starts one process per test).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,23 +12,16 @@
 #include <sstream>
 #include <string>
 
+#include "tests/unit/cli_runner.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int status;
-  std::string out;
-};
+using Outcome = siloflow::testing::CliOutcome;
 
 Outcome cli(const std::string& args) {
-  const std::string command = std::string(SILOFLOW_CLI_PATH) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (pipe && fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int raw = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+  return siloflow::testing::run_siloflow(args);
 }
 
 class CliAnalysis : public ::testing::Test {
@@ -37,7 +31,7 @@ class CliAnalysis : public ::testing::Test {
     fs::create_directories(dir_);
     db_ = (dir_ / "runs.sqlite").string();
     for (const char* r : {"0.3cm", "0.35cm", "0.4cm", "0.45cm"}) {
-      const auto o = cli(std::string("run --width 3cm --beads 500 --reinject --blocks 4 "
+      const auto o = cli(std::string("run --width 3cm --beads 500 --reinject --blocks 4 --skip-blocks 1 "
                                      "--settle-time 0.05s --quiet --threads 2 --db ") +
                          db_ + " --radius " + r);
       ASSERT_EQ(o.status, 0) << o.out;
@@ -51,7 +45,7 @@ class CliAnalysis : public ::testing::Test {
 fs::path CliAnalysis::dir_;
 std::string CliAnalysis::db_;
 
-TEST_F(CliAnalysis, EveryPlotIsARealPng) {
+void every_plot_is_a_real_png(const fs::path& dir_, const std::string& db_) {
   for (const char* kind : {"flow-rate", "profiles", "centre", "wall-friction", "fluctuations"}) {
     const auto png = dir_ / (std::string(kind) + ".png");
     const auto o = cli(std::string("plot ") + kind + " --db " + db_ + " --out " + png.string());
@@ -64,7 +58,7 @@ TEST_F(CliAnalysis, EveryPlotIsARealPng) {
   }
 }
 
-TEST_F(CliAnalysis, ExportRoundTripsTheStore) {
+void export_round_trips_the_store(const fs::path& dir_, const std::string& db_) {
   const auto csv = cli("export --db " + db_ + " --what runs --format csv");
   ASSERT_EQ(csv.status, 0) << csv.out;
   std::istringstream lines(csv.out);
@@ -88,7 +82,7 @@ TEST_F(CliAnalysis, ExportRoundTripsTheStore) {
   EXPECT_EQ(crossings.out.rfind("run_id,t_s,x_cm,vx_cm_s,vz_cm_s\n", 0), 0u);
 }
 
-TEST_F(CliAnalysis, FitsAcrossTheRuns) {
+void fits_across_the_runs(const std::string& db_) {
   const auto o = cli("fit --db " + db_ + " --json");
   ASSERT_EQ(o.status, 0) << o.out;
   const auto groups = nlohmann::json::parse(o.out);
@@ -101,7 +95,7 @@ TEST_F(CliAnalysis, FitsAcrossTheRuns) {
   EXPECT_NE(cli("fit --db " + db_).out.find("Beverloo"), std::string::npos);
 }
 
-TEST_F(CliAnalysis, UsageErrors) {
+void usage_errors(const std::string& db_) {
   const auto kind = cli("plot histogram --db " + db_ + " --out x.png");
   EXPECT_EQ(kind.status, 2);
   EXPECT_EQ(kind.out,
@@ -109,6 +103,25 @@ TEST_F(CliAnalysis, UsageErrors) {
             "wall-friction, fluctuations)\n");
   EXPECT_EQ(cli("export --db " + db_ + " --format xml").status, 2);
   EXPECT_EQ(cli("export --db " + db_ + " --what everything").status, 2);
+}
+
+TEST_F(CliAnalysis, PlotsExportsAndFitsOfRealRuns) {
+  {
+    SCOPED_TRACE("plot: every kind is a real PNG");
+    every_plot_is_a_real_png(dir_, db_);
+  }
+  {
+    SCOPED_TRACE("export: round trip");
+    export_round_trips_the_store(dir_, db_);
+  }
+  {
+    SCOPED_TRACE("fit across the runs");
+    fits_across_the_runs(db_);
+  }
+  {
+    SCOPED_TRACE("usage errors");
+    usage_errors(db_);
+  }
 }
 
 }  // namespace

@@ -9,21 +9,14 @@
 #include <ostream>
 #include <string>
 
+#include "tests/unit/cli_runner.h"
+
 namespace {
 
-struct Outcome {
-  int status;
-  std::string output;
-};
+using Outcome = siloflow::testing::CliOutcome;
 
 Outcome run_cli(const std::string& args) {
-  const std::string command = std::string(SILOFLOW_CLI_PATH) + " run --quiet " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer{};
-  while (pipe && fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int raw = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, output};
+  return siloflow::testing::run_siloflow("run --quiet " + args);
 }
 
 struct BadInput {
@@ -37,8 +30,8 @@ class RunRefuses : public ::testing::TestWithParam<BadInput> {};
 TEST_P(RunRefuses, WithOneLineAndStatusTwo) {
   const auto& c = GetParam();
   const Outcome o = run_cli(c.args);
-  EXPECT_EQ(o.status, 2) << o.output;
-  EXPECT_EQ(o.output, std::string(c.message) + "\n");
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_EQ(o.out, std::string(c.message) + "\n");
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -92,7 +85,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(RunCli, UnknownOptionIsAUsageError) {
   const Outcome o = run_cli("--radus 1cm");
   EXPECT_EQ(o.status, 2);
-  EXPECT_NE(o.output.find("--radus"), std::string::npos) << o.output;
+  EXPECT_NE(o.out.find("--radus"), std::string::npos) << o.out;
 }
 
 }  // namespace

@@ -11,23 +11,16 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tests/unit/cli_runner.h"
+
 #include "storage/run_store.h"
 
 namespace {
 
-struct Outcome {
-  int status;
-  std::string out;
-};
+using Outcome = siloflow::testing::CliOutcome;
 
 Outcome cli(const std::string& args) {
-  const std::string command = std::string(SILOFLOW_CLI_PATH) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 512> buffer{};
-  while (pipe && fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
-  const int raw = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+  return siloflow::testing::run_siloflow(args);
 }
 
 class CliQuery : public ::testing::Test {
@@ -128,13 +121,7 @@ TEST(CliConfig, FlagsThenEnvironmentThenConfigFile) {
   const std::string env =
       "env -u SILOFLOW_SERVER -u SILOFLOW_TOKEN XDG_CONFIG_HOME=" + dir.string();
   auto run = [&](const std::string& args) {
-    const std::string command = env + " " + SILOFLOW_CLI_PATH + " " + args + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    std::string out;
-    std::array<char, 512> buffer{};
-    while (pipe && fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
-    pclose(pipe);
-    return out;
+    return siloflow::testing::run_siloflow(args, env).out;
   };
   const auto from_file = run("config");
   EXPECT_NE(
