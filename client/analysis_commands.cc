@@ -415,8 +415,12 @@ int plot_command(const std::vector<storage::RunRecord>& runs, const PlotOptions&
     for (std::size_t i = 0; i < series.size(); ++i) gp << (i ? ", \\\n     " : "") << series[i];
     gp << "\n";
   } else if (o.kind == "wall-friction") {
-    std::map<double, std::vector<const storage::RunRecord*>> by_gap;
-    for (const auto& r : runs) by_gap[std::round(r.gap_over_d * 1e6) / 1e6].push_back(&r);
+    // One line per (ε, R): the paper's figure holds R fixed and varies μ_w for each ε.
+    std::map<std::pair<double, double>, std::vector<const storage::RunRecord*>> by_gap;
+    for (const auto& r : runs) {
+      by_gap[{std::round(r.gap_over_d * 1e6) / 1e6, std::round(r.orifice_radius_cm * 1e6) / 1e6}]
+          .push_back(&r);
+    }
     gp << "set title 'Flow rate against bead-plate friction'\nset xlabel '{/Symbol m}_w'\n"
           "set ylabel 'Q (beads/s)'\nset key top right\nplot ";
     int index = 0;
@@ -430,7 +434,8 @@ int plot_command(const std::vector<storage::RunRecord>& runs, const PlotOptions&
           << r->flow_rate_std_beads_per_s.value_or(0) << "\n";
       }
       gp << (index ? ", \\\n     " : "") << quoted(data)
-         << " using 1:2:3 with yerrorlines pt 7 title '{/Symbol e} = " << num(gap) << "d'";
+         << " using 1:2:3 with yerrorlines pt 7 title '{/Symbol e} = " << num(gap.first)
+         << "d, R = " << num(gap.second) << " cm'";
       ++index;
     }
     gp << "\n";
