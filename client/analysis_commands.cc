@@ -92,16 +92,7 @@ std::vector<storage::RunRecord> fetch_whole_runs(const QueryOptions& query,
     return out;
   }
   Remote remote(server);
-  v1::QueryRunsRequest req;
-  auto range = [](v1::Range* o, const std::optional<storage::Range>& r) {
-    o->set_lo(r->lo), o->set_hi(r->hi);
-  };
-  if (q.beta_deg) range(req.mutable_hopper_angle_deg(), q.beta_deg);
-  if (q.orifice_radius_cm) range(req.mutable_orifice_radius_cm(), q.orifice_radius_cm);
-  if (q.gap_over_d) range(req.mutable_gap_over_d(), q.gap_over_d);
-  if (q.wall_friction) range(req.mutable_plate_friction(), q.wall_friction);
-  if (q.state) req.set_state(*q.state);
-  if (q.owner) req.set_owner(*q.owner);
+  v1::QueryRunsRequest req = query_request(q);
   for (;;) {
     grpc::ClientContext ctx;
     remote.authorize(ctx);

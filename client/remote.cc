@@ -354,10 +354,10 @@ int cancel_command(Remote& remote, const std::vector<std::string>& ids) {
   return rc;
 }
 
-int remote_runs_command(Remote& remote, const QueryOptions& o) {
-  const auto q = o.resolve();
+v1::QueryRunsRequest query_request(const storage::RunQuery& q) {
   v1::QueryRunsRequest req;
   auto range = [](v1::Range* out, const std::optional<storage::Range>& r) {
+    if (!r) return;
     out->set_lo(r->lo);
     out->set_hi(r->hi);
   };
@@ -367,6 +367,12 @@ int remote_runs_command(Remote& remote, const QueryOptions& o) {
   if (q.wall_friction) range(req.mutable_plate_friction(), q.wall_friction);
   if (q.state) req.set_state(*q.state);
   if (q.owner) req.set_owner(*q.owner);
+  return req;
+}
+
+int remote_runs_command(Remote& remote, const QueryOptions& o) {
+  const auto q = o.resolve();
+  v1::QueryRunsRequest req = query_request(q);
   std::vector<storage::RunRecord> runs;
   for (;;) {
     grpc::ClientContext ctx;

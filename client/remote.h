@@ -48,6 +48,8 @@ int submit_command(Remote& remote, const v1::SubmitRequest& request, bool json, 
 int watch_command(Remote& remote, const std::string& job_id, bool json);
 int jobs_command(Remote& remote, const std::string& state, bool mine, bool json);
 int cancel_command(Remote& remote, const std::vector<std::string>& job_ids);
+// The server's form of the store's query (the same filters, the same ranges).
+v1::QueryRunsRequest query_request(const storage::RunQuery& query);
 int remote_runs_command(Remote& remote, const QueryOptions& options);
 int remote_show_command(Remote& remote, std::int64_t run_id, bool json);
 

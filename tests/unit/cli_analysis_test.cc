@@ -31,9 +31,10 @@ class CliAnalysis : public ::testing::Test {
     fs::create_directories(dir_);
     db_ = (dir_ / "runs.sqlite").string();
     for (const char* r : {"0.3cm", "0.35cm", "0.4cm", "0.45cm"}) {
-      const auto o = cli(std::string("run --width 3cm --beads 500 --reinject --blocks 4 --skip-blocks 1 "
-                                     "--settle-time 0.05s --quiet --threads 2 --db ") +
-                         db_ + " --radius " + r);
+      const auto o =
+          cli(std::string("run --width 3cm --beads 500 --reinject --blocks 4 --skip-blocks 1 "
+                          "--settle-time 0.05s --quiet --threads 2 --db ") +
+              db_ + " --radius " + r);
       ASSERT_EQ(o.status, 0) << o.out;
     }
   }
