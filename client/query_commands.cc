@@ -85,18 +85,10 @@ void QueryOptions::add_store(CLI::App& c) {
 
 storage::RunQuery QueryOptions::resolve() const {
   storage::RunQuery q;
-  const double d = 0.1;  // the paper's beads; a gap in cm is converted with it
-  q.beta_deg = parse_filter(
-      beta, "--beta", [](const std::string& t, const char* o) { return parse_angle_deg(t, o); });
-  q.orifice_radius_cm = parse_filter(radius, "--radius", [d](const std::string& t, const char* o) {
-    return parse_length(t, o).cm(d);
-  });
-  q.gap_over_d = parse_filter(gap, "--gap", [d](const std::string& t, const char* o) {
-    return parse_length(t, o).diameters(d);
-  });
-  q.wall_friction =
-      parse_filter(wall_friction, "--wall-friction",
-                   [](const std::string& t, const char* o) { return parse_number(t, o); });
+  q.beta_deg = parse_filter(beta, "--beta", parse_beta_deg);
+  q.orifice_radius_cm = parse_filter(radius, "--radius", parse_radius_cm);
+  q.gap_over_d = parse_filter(gap, "--gap", parse_gap_over_d);
+  q.wall_friction = parse_filter(wall_friction, "--wall-friction", parse_friction);
   if (!state.empty()) q.state = state;
   if (!owner.empty()) q.owner = owner;
   return q;

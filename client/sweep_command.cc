@@ -13,19 +13,6 @@
 namespace siloflow::cli {
 namespace {
 
-double angle(const std::string& t, const char* o) {
-  return parse_angle_deg(t, o);
-}
-double radius_cm(const std::string& t, const char* o) {
-  return parse_length(t, o).cm(0.1);
-}
-double gap_d(const std::string& t, const char* o) {
-  return parse_length(t, o).diameters(0.1);
-}
-double plain(const std::string& t, const char* o) {
-  return parse_number(t, o);
-}
-
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::stringstream in(s);
@@ -94,10 +81,11 @@ int sweep_command(Remote& remote, const RunOptions& base, const SweepOptions& o,
   v1::SweepRequest req;
   req.set_request_id(new_request_id());
   *req.mutable_base() = api::to_job_spec(base.resolve(), 0);
-  for (double v : parse_axis(o.beta, "--beta", angle)) req.add_hopper_angle_deg(v);
-  for (double v : parse_axis(o.radius, "--radius", radius_cm)) req.add_orifice_radius_cm(v);
-  for (double v : parse_axis(o.gap, "--gap", gap_d)) req.add_gap_over_d(v);
-  for (double v : parse_axis(o.wall_friction, "--wall-friction", plain)) req.add_plate_friction(v);
+  for (double v : parse_axis(o.beta, "--beta", parse_beta_deg)) req.add_hopper_angle_deg(v);
+  for (double v : parse_axis(o.radius, "--radius", parse_radius_cm)) req.add_orifice_radius_cm(v);
+  for (double v : parse_axis(o.gap, "--gap", parse_gap_over_d)) req.add_gap_over_d(v);
+  for (double v : parse_axis(o.wall_friction, "--wall-friction", parse_friction))
+    req.add_plate_friction(v);
   if (o.seeds > 1) {
     for (int k = 0; k < o.seeds; ++k) req.add_seeds(base.seed + static_cast<std::uint64_t>(k));
   }

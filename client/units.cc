@@ -73,4 +73,17 @@ double parse_angle_deg(std::string_view text, std::string_view option) {
   return scaled(text, option, "an angle in degrees such as 30 or 30deg", units);
 }
 
+double parse_beta_deg(const std::string& text, const char* option) {
+  return parse_angle_deg(text, option);
+}
+double parse_radius_cm(const std::string& text, const char* option) {
+  return parse_length(text, option).cm(kQueryDiameterCm);
+}
+double parse_gap_over_d(const std::string& text, const char* option) {
+  return parse_length(text, option).diameters(kQueryDiameterCm);
+}
+double parse_friction(const std::string& text, const char* option) {
+  return parse_number(text, option);
+}
+
 }  // namespace siloflow::cli

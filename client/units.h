@@ -28,4 +28,12 @@ Length parse_length(std::string_view text, std::string_view option);     // cm, 
 double parse_time_s(std::string_view text, std::string_view option);     // s, ms, us
 double parse_angle_deg(std::string_view text, std::string_view option);  // deg
 
+// The four axes of the run store, as filters and sweeps take them. A length in d converts with
+// the paper's bead (0.1 cm): filters and sweeps name runs, not beads.
+inline constexpr double kQueryDiameterCm = 0.1;
+double parse_beta_deg(const std::string& text, const char* option);
+double parse_radius_cm(const std::string& text, const char* option);
+double parse_gap_over_d(const std::string& text, const char* option);
+double parse_friction(const std::string& text, const char* option);
+
 }  // namespace siloflow::cli
