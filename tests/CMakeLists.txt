@@ -8,6 +8,7 @@ add_executable(unit_tests
   unit/incline_test.cc
   unit/plate_and_edge_test.cc
   unit/determinism_test.cc
+  unit/checkpoint_test.cc
   unit/flow_rate_probe_test.cc
   unit/profile_fit_test.cc
   unit/exit_line_test.cc
@@ -38,6 +39,7 @@ gtest_discover_tests(cli_analysis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS p
 add_executable(physics_tests
   physics/packing_test.cc
   physics/discharge_test.cc
+  physics/resume_test.cc
 )
 target_link_libraries(physics_tests PRIVATE siloflow_run GTest::gtest_main)
 siloflow_warnings(physics_tests)

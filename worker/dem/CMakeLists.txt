@@ -6,6 +6,7 @@ add_library(siloflow_dem
   lattice_fill.cc
   thread_team.cc
   simulation.cc
+  simulation_state.cc
 )
 target_include_directories(siloflow_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(siloflow_dem PUBLIC Threads::Threads)

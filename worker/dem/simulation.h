@@ -26,6 +26,9 @@ class SimulationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class StateWriter;
+class StateReader;
+
 class Simulation {
  public:
   Simulation(const SimulationConfig& config, const std::vector<BeadState>& beads, int threads);
@@ -68,6 +71,14 @@ class Simulation {
   const ContactConstants& constants() const;
   const SimulationConfig& config() const;
   const std::vector<WallSegment>& walls() const;
+
+  // The whole dynamic state between two advance() calls: the beads in their internal order, the
+  // last step's forces, the contact history, the neighbour list, the counters and the random
+  // stream. A Simulation made from the same config and restored from it continues bitwise the
+  // same trajectory, whatever its thread count. restore_state throws CheckpointError for a state
+  // that is truncated or was saved by a run with another configuration.
+  void save_state(StateWriter& out) const;
+  void restore_state(StateReader& in);
 
   // Bytes held by the engine's arrays (beads, neighbour lists, grid), for memory accounting.
   std::size_t memory_bytes() const;

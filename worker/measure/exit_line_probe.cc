@@ -64,6 +64,22 @@ void ExitLineProbe::add_frame(const std::vector<std::array<double, 2>>& centres)
   ++frames_;
 }
 
+void ExitLineProbe::save(dem::StateWriter& out) const {
+  out.put_vector(crossings_);
+  out.put_vector(occupancy_sum_);
+  out.put(frames_);
+}
+
+void ExitLineProbe::restore(dem::StateReader& in) {
+  crossings_ = in.get_vector<dem::ExitCrossing>();
+  auto occupancy = in.get_vector<double>();
+  if (occupancy.size() != occupancy_sum_.size()) {
+    dem::StateReader::fail("the exit-line probe had another number of bins");
+  }
+  occupancy_sum_ = std::move(occupancy);
+  frames_ = in.get<int>();
+}
+
 ExitProfiles ExitLineProbe::result() const {
   ExitProfiles p;
   const auto nb = static_cast<std::size_t>(settings_.velocity_bins);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "worker/dem/bead_state.h"
+#include "worker/dem/state_codec.h"
 
 namespace siloflow::measure {
 
@@ -41,6 +42,10 @@ class ExitLineProbe {
 
   ExitProfiles result() const;
   const ProfileSettings& settings() const { return settings_; }
+
+  // The crossings and frames so far, for a checkpoint.
+  void save(dem::StateWriter& out) const;
+  void restore(dem::StateReader& in);
 
  private:
   ProfileSettings settings_;

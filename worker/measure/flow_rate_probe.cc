@@ -42,6 +42,21 @@ bool FlowRateProbe::complete() const {
   return static_cast<int>(blocks_.size()) >= settings_.blocks;
 }
 
+void FlowRateProbe::save(dem::StateWriter& out) const {
+  out.put_vector(times_);
+  out.put_vector(blocks_);
+  out.put(current_rate_.has_value());
+  out.put(current_rate_.value_or(0.0));
+}
+
+void FlowRateProbe::restore(dem::StateReader& in) {
+  times_ = in.get_vector<double>();
+  blocks_ = in.get_vector<FlowRateBlock>();
+  const bool has_rate = in.get<bool>();
+  const double rate = in.get<double>();
+  current_rate_ = has_rate ? std::optional<double>(rate) : std::nullopt;
+}
+
 FlowRateResult FlowRateProbe::result() const {
   FlowRateResult r;
   r.blocks = blocks_;

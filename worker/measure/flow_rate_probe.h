@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "worker/dem/bead_state.h"
+#include "worker/dem/state_codec.h"
 
 namespace siloflow::measure {
 
@@ -50,6 +51,10 @@ class FlowRateProbe {
   std::optional<double> current_rate_beads_per_s() const { return current_rate_; }
   FlowRateResult result() const;
   const FlowRateSettings& settings() const { return settings_; }
+
+  // The crossings and blocks so far, for a checkpoint.
+  void save(dem::StateWriter& out) const;
+  void restore(dem::StateReader& in);
 
  private:
   FlowRateSettings settings_;

@@ -3,10 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include <optional>
 #include "worker/dem/bead_state.h"
 
 #include "worker/measure/exit_line_probe.h"
@@ -36,6 +37,16 @@ struct Progress {
   std::int64_t steps;
 };
 
+// The whole state of a run between two chunks of steps (engine, probes, protocol), as bytes that
+// run_discharge resumes from: the resumed run continues bitwise the same trajectory and ends with
+// the same result as an uninterrupted one.
+struct Checkpoint {
+  std::string state;
+  Phase phase;
+  std::int64_t step;
+  double sim_time_s;  // since the start of settling
+};
+
 // Told what happens as it happens. Called from the thread that runs the discharge.
 class DischargeObserver {
  public:
@@ -44,6 +55,9 @@ class DischargeObserver {
   virtual void on_block(const measure::FlowRateBlock&) {}
   virtual void on_crossings(const std::vector<dem::ExitCrossing>&) {}
   virtual bool cancel_requested() { return false; }
+  // Asked between chunks of steps; when it says yes, on_checkpoint gets the run's state.
+  virtual bool checkpoint_due() { return false; }
+  virtual void on_checkpoint(Checkpoint) {}
 };
 
 struct DischargeResult {
@@ -74,7 +88,10 @@ struct DischargeResult {
 };
 
 // Throws std::invalid_argument for an invalid spec and dem::SimulationError if the run fails.
+// With `resume_from` (a Checkpoint's state) the run continues from there; a state that cannot be
+// read, or that another spec made, throws dem::CheckpointError.
 DischargeResult run_discharge(const DischargeSpec& spec, int threads,
-                              DischargeObserver* observer = nullptr);
+                              DischargeObserver* observer = nullptr,
+                              std::string_view resume_from = {});
 
 }  // namespace siloflow::run

@@ -1,0 +1,91 @@
+// The engine's checkpoint: a state saved mid-flow and restored in a new engine with another thread
+// count continues bitwise the same trajectory; a state that does not fit the run is refused with a
+// clear error.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "worker/dem/lattice_fill.h"
+#include "worker/dem/simulation.h"
+#include "worker/dem/state_codec.h"
+
+namespace siloflow {
+namespace {
+
+dem::SimulationConfig hopper() {
+  dem::SimulationConfig config;
+  config.silo.width_cm = 3.0;
+  config.silo.orifice_radius_cm = 0.4;
+  config.silo.hopper_angle_deg = 30.0;
+  config.numerics.reinject = true;
+  config.numerics.removal_depth_over_d = 3.0;  // reinjection within the test's few steps
+  config.seed = 11;
+  return config;
+}
+
+dem::FillSpec fill(int beads) {
+  dem::FillSpec f;
+  f.bead_count = beads;
+  f.seed = 11;
+  return f;
+}
+
+bool same_beads(const std::vector<dem::BeadState>& a, const std::vector<dem::BeadState>& b) {
+  return a.size() == b.size() &&
+         std::memcmp(a.data(), b.data(), a.size() * sizeof(dem::BeadState)) == 0;
+}
+
+TEST(Checkpoint, TheEngineResumesTheSameTrajectoryWithAnotherThreadCount) {
+  const auto config = hopper();
+  const auto beads = dem::hexagonal_fill(config, fill(600));
+  dem::Simulation reference(config, beads, 1);
+  reference.advance(4000);
+  reference.set_orifice_open(true);
+  reference.advance(5000);  // flowing: contacts, crossings, reinjections
+  dem::StateWriter saved;
+  reference.save_state(saved);
+  const auto steps_at_save = reference.step_count();
+  reference.advance(6000);
+  const auto reference_crossings = reference.take_crossings();
+  ASSERT_GT(reference.beads_reinjected(), 0) << "the test should exercise reinjection";
+
+  dem::Simulation resumed(config, beads, 2);
+  dem::StateReader in(saved.bytes());
+  resumed.restore_state(in);
+  EXPECT_EQ(resumed.step_count(), steps_at_save);
+  EXPECT_TRUE(resumed.orifice_open());
+  resumed.advance(6000);
+  const auto resumed_crossings = resumed.take_crossings();
+  EXPECT_TRUE(same_beads(reference.beads(), resumed.beads()));
+  ASSERT_EQ(reference_crossings.size(), resumed_crossings.size());
+  EXPECT_EQ(0, std::memcmp(reference_crossings.data(), resumed_crossings.data(),
+                           reference_crossings.size() * sizeof(dem::ExitCrossing)));
+  EXPECT_EQ(reference.neighbour_rebuilds(), resumed.neighbour_rebuilds());
+}
+
+TEST(Checkpoint, TheEngineRefusesAStateOfAnotherConfigurationOrATruncatedOne) {
+  const auto config = hopper();
+  dem::Simulation sim(config, dem::hexagonal_fill(config, fill(200)), 1);
+  sim.advance(100);
+  dem::StateWriter saved;
+  sim.save_state(saved);
+
+  auto other = config;
+  other.silo.orifice_radius_cm = 0.5;
+  dem::Simulation wider(other, dem::hexagonal_fill(other, fill(200)), 1);
+  dem::StateReader in(saved.bytes());
+  EXPECT_THROW(wider.restore_state(in), dem::CheckpointError);
+
+  const std::string cut = saved.bytes().substr(0, saved.bytes().size() / 2);
+  dem::Simulation same(config, dem::hexagonal_fill(config, fill(200)), 1);
+  dem::StateReader truncated(cut);
+  try {
+    same.restore_state(truncated);
+    FAIL() << "a truncated state must be refused";
+  } catch (const dem::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be read"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace siloflow
