@@ -322,11 +322,19 @@ int jobs_command(Remote& remote, const std::string& state, bool mine, bool json)
                        {"sweep_id", j.sweep_id()},
                        {"orifice_radius_cm", j.spec().orifice_radius_cm()},
                        {"hopper_angle_deg", j.spec().hopper_angle_deg()},
+                       {"attempts", j.attempts()},
+                       {"checkpoint_sim_time_s", j.checkpoint_sim_time_s()},
                        {"message", j.message()}});
       } else {
-        std::printf("%6s %-10s %-10s R = %.3g cm  beta = %g deg  %s\n", j.job_id().c_str(),
+        // A job that has checkpointed says how far it could resume from.
+        char saved[48] = "";
+        if (j.checkpoint_step() > 0 && j.state() < v1::JOB_STATE_SUCCEEDED) {
+          std::snprintf(saved, sizeof saved, "  [checkpoint at t = %.3f s]",
+                        j.checkpoint_sim_time_s());
+        }
+        std::printf("%6s %-10s %-10s R = %.3g cm  beta = %g deg  %s%s\n", j.job_id().c_str(),
                     state_word(j.state()), j.owner().c_str(), j.spec().orifice_radius_cm(),
-                    j.spec().hopper_angle_deg(), j.message().c_str());
+                    j.spec().hopper_angle_deg(), j.message().c_str(), saved);
       }
     }
     if (resp.next_page_token().empty()) break;

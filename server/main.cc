@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "proto/message_limits.h"
 #include "server/service.h"
 
 namespace {
@@ -139,6 +140,8 @@ int main(int argc, char** argv) {
   }
   int port = 0;
   builder.AddListeningPort(o.listen, credentials, &port);
+  builder.SetMaxReceiveMessageSize(siloflow::api::kMaxMessageBytes);
+  builder.SetMaxSendMessageSize(siloflow::api::kMaxMessageBytes);
   builder.RegisterService(&client);
   builder.RegisterService(&worker);
   auto server = builder.BuildAndStart();

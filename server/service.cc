@@ -221,6 +221,8 @@ v1::Job SiloflowState::to_proto(const storage::JobRow& row) {
   j.set_message(row.message);
   j.set_sweep_id(row.sweep_id);
   j.set_attempts(row.attempts);
+  j.set_checkpoint_step(row.checkpoint_step);
+  j.set_checkpoint_sim_time_s(row.checkpoint_sim_time_s);
   return j;
 }
 
@@ -277,6 +279,14 @@ bool SiloflowState::lease_for(const std::string& worker_id, v1::SyncResponse* re
   ex->mutable_lease()->set_lease_id(lease_id);
   ex->mutable_lease()->set_job_id(std::to_string(job->id));
   ex->mutable_spec()->ParseFromString(job->spec);
+  if (auto c = queue_.checkpoint(job->id)) {
+    auto* out = ex->mutable_checkpoint();
+    out->set_state(std::move(c->state));
+    out->set_step(c->step);
+    out->set_sim_time_s(c->sim_time_s);
+    spdlog::info("job {}: resumes on {} from its checkpoint at step {} (t = {:.4f} s)", job->id,
+                 worker_id, c->step, c->sim_time_s);
+  }
   publish_state(*job);
   return true;
 }
@@ -709,7 +719,8 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
       *e.mutable_block() = c.block();
       s_.publish(job->id, e);
     } else if (c.has_checkpoint()) {
-      q.save_checkpoint(c.lease().lease_id(), c.checkpoint());
+      const auto& cp = c.checkpoint();
+      q.save_checkpoint(c.lease().lease_id(), {cp.state(), cp.step(), cp.sim_time_s()});
     } else if (c.has_report_json()) {
       try {
         const auto report = nlohmann::ordered_json::parse(c.report_json());

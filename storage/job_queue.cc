@@ -7,7 +7,8 @@ namespace {
 
 constexpr const char* kJobColumns =
     "id, job_key, owner, state, priority, spec, sweep_id, created_at, updated_at, attempts, "
-    "lease_id, worker_id, lease_expires_ms, COALESCE(run_id, 0), message";
+    "lease_id, worker_id, lease_expires_ms, COALESCE(run_id, 0), message, checkpoint_step, "
+    "checkpoint_sim_time_s, checkpoint_at";
 
 JobRow read_job(const Statement& s) {
   JobRow j;
@@ -26,6 +27,9 @@ JobRow read_job(const Statement& s) {
   j.lease_expires_ms = s.integer(12);
   j.run_id = s.integer(13);
   j.message = s.text(14);
+  j.checkpoint_step = s.integer(15);
+  j.checkpoint_sim_time_s = s.real(16);
+  j.checkpoint_at = s.text(17);
   return j;
 }
 
@@ -154,8 +158,10 @@ std::vector<JobRow> JobQueue::expire(std::int64_t now_ms, int max_attempts) {
     j.message = give_up ? "its worker was lost " + std::to_string(j.attempts) +
                               " times (lease expired); giving up"
                         : "lease expired on worker " + j.worker_id + "; requeued";
+    // A job given up drops its checkpoint; a requeued one keeps it, to resume from.
     Statement u(db_.handle(),
                 "UPDATE jobs SET state = ?1, message = ?2, lease_id = '', worker_id = '', "
+                "checkpoint = CASE WHEN ?1 = 'failed' THEN NULL ELSE checkpoint END, "
                 "updated_at = ?3 WHERE id = ?4");
     u.bind(1, j.state).bind(2, j.message).bind(3, utc_now()).bind(4, j.id).run();
   }
@@ -172,7 +178,7 @@ bool JobQueue::finish(const std::string& lease_id, const std::string& state, con
   if (run) run_id = store_.insert_within(*run);
   Statement s(db_.handle(),
               "UPDATE jobs SET state = ?1, run_id = NULLIF(?2, 0), message = ?3, lease_id = '', "
-              "updated_at = ?4 WHERE id = ?5");
+              "checkpoint = NULL, updated_at = ?4 WHERE id = ?5");
   s.bind(1, state).bind(2, run_id).bind(3, message).bind(4, utc_now()).bind(5, job->id).run();
   t.commit();
   return true;
@@ -185,17 +191,31 @@ std::optional<JobRow> JobQueue::cancel(std::int64_t job_id) {
   if (!job->terminal()) {
     // The lease stays until the worker has been told (cancelled_leases), then it is cleared.
     Statement s(db_.handle(),
-                "UPDATE jobs SET state = 'cancelled', message = 'cancelled', updated_at = ?1 "
-                "WHERE id = ?2");
+                "UPDATE jobs SET state = 'cancelled', message = 'cancelled', checkpoint = NULL, "
+                "updated_at = ?1 WHERE id = ?2");
     s.bind(1, utc_now()).bind(2, job_id).run();
   }
   t.commit();
   return get(job_id);
 }
 
-void JobQueue::save_checkpoint(const std::string& lease_id, const std::string& bytes) {
-  Statement s(db_.handle(), "UPDATE jobs SET checkpoint = ?1 WHERE lease_id = ?2");
-  s.bind(1, bytes).bind(2, lease_id).run();
+bool JobQueue::save_checkpoint(const std::string& lease_id, const JobCheckpoint& c) {
+  if (lease_id.empty()) return false;
+  Statement s(db_.handle(),
+              "UPDATE jobs SET checkpoint = ?1, checkpoint_step = ?2, checkpoint_sim_time_s = ?3, "
+              "checkpoint_at = ?4 WHERE lease_id = ?5 AND state IN ('leased', 'running')");
+  s.bind_blob(1, c.state).bind(2, c.step).bind(3, c.sim_time_s).bind(4, utc_now());
+  s.bind(5, lease_id).run();
+  return sqlite3_changes(db_.handle()) > 0;
+}
+
+std::optional<JobCheckpoint> JobQueue::checkpoint(std::int64_t job_id) {
+  Statement s(db_.handle(),
+              "SELECT checkpoint, checkpoint_step, checkpoint_sim_time_s FROM jobs WHERE id = ?1 "
+              "AND checkpoint IS NOT NULL");
+  s.bind(1, job_id);
+  if (!s.step()) return std::nullopt;
+  return JobCheckpoint{s.blob(0), s.integer(1), s.real(2)};
 }
 
 std::vector<JobRow> JobQueue::list(const JobFilter& f) {

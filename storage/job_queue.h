@@ -24,7 +24,18 @@ struct JobRow {
   std::int64_t lease_expires_ms = 0;
   std::int64_t run_id = 0;  // 0 until stored
   std::string message;
+  // The last checkpoint a worker saved (step 0: none); the bytes are read by checkpoint().
+  std::int64_t checkpoint_step = 0;
+  double checkpoint_sim_time_s = 0.0;
+  std::string checkpoint_at;
   bool terminal() const;
+};
+
+// A run's state as its worker saved it (run::Checkpoint's bytes), to resume from.
+struct JobCheckpoint {
+  std::string state;
+  std::int64_t step = 0;
+  double sim_time_s = 0.0;
 };
 
 struct NewJob {
@@ -71,7 +82,10 @@ class JobQueue {
   bool finish(const std::string& lease_id, const std::string& state, const RunRecord* run,
               const std::string& message);
   std::optional<JobRow> cancel(std::int64_t job_id);
-  void save_checkpoint(const std::string& lease_id, const std::string& bytes);
+  // Kept only while the lease is the job's and the job runs; false (nothing written) otherwise.
+  // A job that ends, however it ends, drops its checkpoint.
+  bool save_checkpoint(const std::string& lease_id, const JobCheckpoint& checkpoint);
+  std::optional<JobCheckpoint> checkpoint(std::int64_t job_id);
 
   std::optional<JobRow> get(std::int64_t job_id);
   std::optional<JobRow> by_lease(const std::string& lease_id);

@@ -85,6 +85,13 @@ CREATE TABLE submissions (
   created_at TEXT NOT NULL
 );
 )sql",
+    // 3: what a job's checkpoint is (the blob itself is in jobs.checkpoint since 2), so that a
+    // listing can show how far a job had come without reading the blob.
+    R"sql(
+ALTER TABLE jobs ADD COLUMN checkpoint_step INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE jobs ADD COLUMN checkpoint_sim_time_s REAL NOT NULL DEFAULT 0;
+ALTER TABLE jobs ADD COLUMN checkpoint_at TEXT NOT NULL DEFAULT '';
+)sql",
 };
 
 }  // namespace

@@ -12,7 +12,7 @@
 
 namespace siloflow::storage {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 struct StoredBlock {
   int index;

@@ -34,6 +34,13 @@ Statement& Statement::bind(int i, const std::string& v) {
   }
   return *this;
 }
+Statement& Statement::bind_blob(int i, const std::string& v) {
+  if (sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT) != SQLITE_OK) {
+    fail(db_, "bind");
+  }
+  return *this;
+}
+
 Statement& Statement::bind_null(int i) {
   if (sqlite3_bind_null(stmt_, i) != SQLITE_OK) fail(db_, "bind");
   return *this;
@@ -68,6 +75,12 @@ std::int64_t Statement::integer(int c) const {
 std::string Statement::text(int c) const {
   const auto* p = sqlite3_column_text(stmt_, c);
   return p ? std::string(reinterpret_cast<const char*>(p),
+                         static_cast<std::size_t>(sqlite3_column_bytes(stmt_, c)))
+           : std::string();
+}
+std::string Statement::blob(int c) const {
+  const auto* p = sqlite3_column_blob(stmt_, c);
+  return p ? std::string(static_cast<const char*>(p),
                          static_cast<std::size_t>(sqlite3_column_bytes(stmt_, c)))
            : std::string();
 }

@@ -26,6 +26,7 @@ class Statement {
   Statement& bind(int index, double v);
   Statement& bind(int index, std::int64_t v);
   Statement& bind(int index, const std::string& v);
+  Statement& bind_blob(int index, const std::string& bytes);  // binary, stored as a BLOB
   Statement& bind_null(int index);
   Statement& bind(int index, const std::optional<double>& v);
 
@@ -36,6 +37,7 @@ class Statement {
   double real(int col) const;
   std::int64_t integer(int col) const;
   std::string text(int col) const;
+  std::string blob(int col) const;
   std::optional<double> optional_real(int col) const;
 
  private:

@@ -1,5 +1,6 @@
 // siloflow-worker: leases jobs from siloflowd, runs the engine, streams progress and each flow-rate
-// block as it happens, and uploads the report. Runs --slots jobs at once, each with --threads.
+// block as it happens, checkpoints the run every --checkpoint-interval, and uploads the report.
+// Runs --slots jobs at once, each with --threads. A job leased with a checkpoint resumes from it.
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
@@ -15,9 +16,11 @@
 #include <mutex>
 #include <thread>
 
+#include "proto/message_limits.h"
 #include "proto/spec_convert.h"
 #include "siloflow/v1/siloflow.grpc.pb.h"
 #include "worker/dem/simulation.h"
+#include "worker/dem/state_codec.h"
 #include "worker/run/discharge.h"
 #include "worker/run/run_report.h"
 
@@ -30,6 +33,7 @@ struct Connection {
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::SiloflowWorker::Stub> stub;
   std::string token;
+  double checkpoint_interval_s = 60.0;  // wall-clock; 0: never
   void authorize(grpc::ClientContext& ctx) const {
     ctx.AddMetadata("authorization", "Bearer " + token);
   }
@@ -84,6 +88,21 @@ class JobRunner : public run::DischargeObserver {
     send(c);
   }
   bool cancel_requested() override { return cancelled_ || g_stopping; }
+  bool checkpoint_due() override {
+    if (conn_.checkpoint_interval_s <= 0.0) return false;
+    return std::chrono::steady_clock::now() - last_checkpoint_ >=
+           std::chrono::duration<double>(conn_.checkpoint_interval_s);
+  }
+  void on_checkpoint(run::Checkpoint c) override {
+    last_checkpoint_ = std::chrono::steady_clock::now();
+    v1::ResultChunk chunk;
+    auto* out = chunk.mutable_checkpoint();
+    out->set_state(std::move(c.state));
+    out->set_step(c.step);
+    out->set_sim_time_s(c.sim_time_s);
+    out->set_phase(c.phase == run::Phase::kSettling ? "settling" : "discharging");
+    send(chunk);
+  }
 
  private:
   void open_stream() {
@@ -128,8 +147,21 @@ class JobRunner : public run::DischargeObserver {
                  ex_.lease().job_id(), spec.simulation.silo.orifice_radius_cm,
                  spec.simulation.silo.hopper_angle_deg, spec.fill.bead_count, threads);
     v1::ResultChunk last;
+    last_checkpoint_ = std::chrono::steady_clock::now();
     try {
-      const auto result = run::run_discharge(spec, threads, this);
+      run::DischargeResult result;
+      std::string_view resume_from = ex_.checkpoint().state();
+      if (!resume_from.empty()) {
+        spdlog::info("job {}: resuming from its checkpoint at step {} (t = {:.4f} s)",
+                     ex_.lease().job_id(), ex_.checkpoint().step(), ex_.checkpoint().sim_time_s());
+      }
+      try {
+        result = run::run_discharge(spec, threads, this, resume_from);
+      } catch (const dem::CheckpointError& e) {
+        // The work is not lost, only the time: start over.
+        spdlog::warn("job {}: {}; starting from the beginning", ex_.lease().job_id(), e.what());
+        result = run::run_discharge(spec, threads, this);
+      }
       last.set_report_json(report::run_report_json(spec, result).dump());
       spdlog::info("job {}: {} (Q = {:.0f} beads/s)", ex_.lease().job_id(),
                    run::to_string(result.end), result.flow.mean_beads_per_s);
@@ -148,7 +180,7 @@ class JobRunner : public run::DischargeObserver {
   std::atomic<bool> cancelled_{false}, done_{false};
   std::mutex mutex_;
   v1::Progress last_progress_;
-  std::chrono::steady_clock::time_point last_sent_{};
+  std::chrono::steady_clock::time_point last_sent_{}, last_checkpoint_{};
   std::unique_ptr<grpc::ClientContext> context_;
   v1::UploadResponse response_;
   std::unique_ptr<grpc::ClientWriter<v1::ResultChunk>> writer_;
@@ -170,6 +202,7 @@ std::string read_token(const std::string& file) {
 
 int main(int argc, char** argv) {
   std::string server = "127.0.0.1:7421", token_file, worker_id;
+  Connection conn;
   int threads = 1, slots = 1;
   CLI::App app{"siloflow-worker: runs siloflow jobs leased from a siloflowd server"};
   app.add_option("--server", server, "HOST:PORT of siloflowd");
@@ -179,19 +212,25 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Engine threads per job")->check(CLI::Range(1, 256));
   app.add_option("--slots", slots, "Jobs at once")->check(CLI::Range(1, 64));
   app.add_option("--worker-id", worker_id, "Name in the server's log (default host-pid)");
+  app.add_option("--checkpoint-interval", conn.checkpoint_interval_s,
+                 "Seconds (wall clock) between checkpoints of a running job; 0: none")
+      ->check(CLI::Range(0.0, 86400.0));
   CLI11_PARSE(app, argc, argv);
   if (worker_id.empty()) {
     char host[256] = "worker";
     gethostname(host, sizeof host - 1);
     worker_id = std::string(host) + "-" + std::to_string(getpid());
   }
-  Connection conn;
   conn.token = read_token(token_file);
   if (conn.token.empty()) {
     std::fprintf(stderr, "siloflow-worker: no token: give --token-file or set SILOFLOW_TOKEN\n");
     return 2;
   }
-  conn.channel = grpc::CreateChannel(server, grpc::InsecureChannelCredentials());
+  grpc::ChannelArguments channel_args;
+  channel_args.SetMaxReceiveMessageSize(api::kMaxMessageBytes);  // an Execute with a checkpoint
+  channel_args.SetMaxSendMessageSize(api::kMaxMessageBytes);
+  conn.channel =
+      grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), channel_args);
   conn.stub = v1::SiloflowWorker::NewStub(conn.channel);
   signal(SIGTERM, [](int) { g_stopping = true; });
   signal(SIGINT, [](int) { g_stopping = true; });

@@ -106,10 +106,12 @@ class Cluster : public ::testing::Test {
     ASSERT_FALSE(address_.empty()) << "siloflowd did not say where it listens";
     stub_ = Siloflow::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
   }
-  pid_t start_worker() {
-    const pid_t pid = spawn({SILOFLOW_WORKER, "--server", address_, "--token-file",
-                             (dir_ / "worker.token").string(), "--threads", "1"},
-                            (dir_ / "worker.log").string());
+  pid_t start_worker(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {
+        SILOFLOW_WORKER, "--server", address_, "--token-file", (dir_ / "worker.token").string(),
+        "--threads",     "1"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const pid_t pid = spawn(args, (dir_ / "worker.log").string());
     workers_.push_back(pid);
     return pid;
   }
@@ -297,9 +299,9 @@ TEST_F(Cluster, RefusesInvalidSpecsAndWritesNothing) {
   EXPECT_TRUE(jobs.empty());
 }
 
-TEST_F(Cluster, AKilledWorkerLosesItsLeaseAndAnotherFinishesTheSameResult) {
+TEST_F(Cluster, AKilledWorkerLosesItsLeaseAndAnotherResumesFromItsCheckpoint) {
   // The reference: the same job, uninterrupted.
-  const pid_t first = start_worker();
+  const pid_t first = start_worker({"--checkpoint-interval", "0.2"});
   siloflow::v1::SubmitRequest req;
   *req.mutable_spec() = tiny(6);
   siloflow::v1::Job ref;
@@ -310,10 +312,17 @@ TEST_F(Cluster, AKilledWorkerLosesItsLeaseAndAnotherFinishesTheSameResult) {
   req.set_skip_cache(true);
   siloflow::v1::Job job;
   ASSERT_TRUE(call_submit("tok-ana", req, &job).ok());
-  for (int i = 0; i < 100 && get(job.job_id()).state() != siloflow::v1::JOB_STATE_RUNNING; ++i) {
-    std::this_thread::sleep_for(100ms);
+  // Killed once it has saved a checkpoint past the opening (t > settle_max_time_s = 0.05 s).
+  siloflow::v1::Job seen;
+  for (int i = 0; i < 300; ++i) {
+    seen = get(job.job_id());
+    if (seen.checkpoint_sim_time_s() > 0.06 || seen.state() >= siloflow::v1::JOB_STATE_SUCCEEDED) {
+      break;
+    }
+    std::this_thread::sleep_for(50ms);
   }
-  std::this_thread::sleep_for(500ms);
+  ASSERT_EQ(seen.state(), siloflow::v1::JOB_STATE_RUNNING) << "killed too late to test a resume";
+  ASSERT_GT(seen.checkpoint_step(), 0);
   kill(first, SIGKILL);
   waitpid(first, nullptr, 0);
   workers_.clear();
@@ -321,12 +330,19 @@ TEST_F(Cluster, AKilledWorkerLosesItsLeaseAndAnotherFinishesTheSameResult) {
   const auto done = wait_for(job.job_id(), 90s);
   ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
   EXPECT_EQ(done.attempts(), 2);
+  std::ifstream log(dir_ / "worker.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find("job " + job.job_id() + ": resuming from its checkpoint at step"),
+            std::string::npos)
+      << text;
   const auto a =
       nlohmann::json::parse(cli("show " + std::to_string(ref_done.run_id()) + " --json").out);
   const auto b =
       nlohmann::json::parse(cli("show " + std::to_string(done.run_id()) + " --json").out);
-  // The engine is deterministic: the rerun gives the uninterrupted run's blocks exactly.
+  // The resumed run continues the same trajectory: the uninterrupted run's result exactly.
   EXPECT_EQ(a["flow_rate"]["blocks"], b["flow_rate"]["blocks"]);
+  EXPECT_EQ(a["fit"], b["fit"]);
+  EXPECT_EQ(a["steps"], b["steps"]);
 }
 
 TEST_F(Cluster, AKilledServerRestartsWithItsRunsAndQueue) {
