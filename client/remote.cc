@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "client/units.h"
+#include "proto/channel_credentials.h"
 #include "proto/spec_convert.h"
 
 namespace siloflow::cli {
@@ -43,6 +44,9 @@ void ServerOptions::add_to(CLI::App& c) {
   c.add_option("--server", server, "siloflowd HOST:PORT (default $SILOFLOW_SERVER)")
       ->group("Server");
   c.add_option("--token", token, "Your token (default $SILOFLOW_TOKEN)")->group("Server");
+  c.add_option("--tls-ca", tls_ca,
+               "Talk TLS, trusting this PEM file or 'system' (default $SILOFLOW_TLS_CA)")
+      ->group("Server");
 }
 
 std::string config_file_path() {
@@ -78,6 +82,7 @@ ServerOptions::Resolved ServerOptions::resolve() const {
   };
   pick(server, "SILOFLOW_SERVER", "server", r.server, r.server_from);
   pick(token, "SILOFLOW_TOKEN", "token", r.token, r.token_from);
+  pick(tls_ca, "SILOFLOW_TLS_CA", "tls_ca", r.tls_ca, r.tls_ca_from);
   return r;
 }
 
@@ -96,6 +101,9 @@ int config_command(const ServerOptions& o) {
               r.server_from.empty() ? "" : ("   from " + r.server_from).c_str());
   std::printf("token       %s%s\n", masked(r.token).c_str(),
               r.token_from.empty() ? "" : ("   from " + r.token_from).c_str());
+  std::printf("tls         %s%s\n",
+              r.tls_ca.empty() ? "off (plain text)" : ("trusting " + r.tls_ca).c_str(),
+              r.tls_ca_from.empty() ? "" : ("   from " + r.tls_ca_from).c_str());
   std::printf("config file %s%s\n", config_file_path().c_str(),
               std::filesystem::exists(config_file_path()) ? "" : " (absent)");
   std::printf("local store %s\n", storage::default_store_path().c_str());
@@ -112,7 +120,11 @@ Remote::Remote(const ServerOptions& o) {
         "`siloflow run` here, without a server)");
   }
   if (token_.empty()) throw UsageError("no token: give --token or set SILOFLOW_TOKEN");
-  stub_ = v1::Siloflow::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
+  try {
+    stub_ = v1::Siloflow::NewStub(api::open_channel(address_, r.tls_ca));
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
 }
 
 void Remote::authorize(grpc::ClientContext& ctx) const {

@@ -11,15 +11,16 @@
 
 namespace siloflow::cli {
 
-// Where the server is and who the user is: a flag, else $SILOFLOW_SERVER / $SILOFLOW_TOKEN, else
-// `server` / `token` in the user's config file ($XDG_CONFIG_HOME/siloflow/config.toml).
+// Where the server is and who the user is: a flag, else $SILOFLOW_SERVER / $SILOFLOW_TOKEN /
+// $SILOFLOW_TLS_CA, else `server` / `token` / `tls_ca` in the user's config file
+// ($XDG_CONFIG_HOME/siloflow/config.toml). tls_ca: a PEM file to trust, or "system"; none: plain.
 struct ServerOptions {
-  std::string server, token;  // the flags
+  std::string server, token, tls_ca;  // the flags
   void add_to(CLI::App& command);
   bool configured() const;  // a server is named somewhere
 
   struct Resolved {
-    std::string server, server_from, token, token_from;
+    std::string server, server_from, token, token_from, tls_ca, tls_ca_from;
   };
   Resolved resolve() const;
 };

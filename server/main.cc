@@ -58,13 +58,16 @@ std::string read_file(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// Local workers are ordinary siloflow-worker processes beside this binary.
+// Local workers are ordinary siloflow-worker processes: beside this binary once installed, in the
+// build tree's worker/ folder before. Under TLS they trust the server's own certificate.
 std::vector<pid_t> start_local_workers(const Options& o, const std::string& address,
                                        const std::string& self, const std::string& worker_token) {
   std::vector<pid_t> pids;
-  const std::string exe =
-      (std::filesystem::path(self).parent_path().parent_path() / "worker" / "siloflow-worker")
-          .string();
+  const std::filesystem::path here = std::filesystem::path(self).parent_path();
+  std::string exe = (here / "siloflow-worker").string();
+  if (!std::filesystem::exists(exe)) {
+    exe = (here.parent_path() / "worker" / "siloflow-worker").string();
+  }
   for (int i = 0; i < o.local_workers; ++i) {
     const pid_t pid = fork();
     if (pid == 0) {
@@ -74,8 +77,13 @@ std::vector<pid_t> start_local_workers(const Options& o, const std::string& addr
       sigprocmask(SIG_SETMASK, &none, nullptr);
       setenv("SILOFLOW_TOKEN", worker_token.c_str(), 1);
       const std::string threads = std::to_string(o.worker_threads);
-      execl(exe.c_str(), exe.c_str(), "--server", address.c_str(), "--threads", threads.c_str(),
-            static_cast<char*>(nullptr));
+      if (o.tls_cert.empty()) {
+        execl(exe.c_str(), exe.c_str(), "--server", address.c_str(), "--threads", threads.c_str(),
+              static_cast<char*>(nullptr));
+      } else {
+        execl(exe.c_str(), exe.c_str(), "--server", address.c_str(), "--threads", threads.c_str(),
+              "--tls-ca", o.tls_cert.c_str(), static_cast<char*>(nullptr));
+      }
       std::fprintf(stderr, "siloflowd: cannot start %s: %s\n", exe.c_str(), std::strerror(errno));
       _exit(127);
     }

@@ -614,17 +614,20 @@ grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
         const double d =
             nlohmann::json::parse(runs.front().parameters_json).value("diameter_cm", 0.1);
         const auto fit = measure::fit_across_runs(summaries, d);
-        auto set = [](v1::FitValue* out, const std::optional<measure::FitValue>& v) {
+        // A fit the data could not make stays absent (has_…() false), never a zero.
+        auto set = [g](v1::FitValue* (v1::FitGroup::*field)(),
+                       const std::optional<measure::FitValue>& v) {
           if (!v) return;
+          v1::FitValue* out = (g->*field)();
           out->set_value(v->value);
           out->set_error(v->error);
         };
-        set(g->mutable_gamma(), fit.gamma);
-        set(g->mutable_phi_inf(), fit.phi_inf);
-        set(g->mutable_alpha1(), fit.alpha1);
-        set(g->mutable_alpha2_cm(), fit.alpha2_cm);
-        set(g->mutable_beverloo_c(), fit.beverloo_c);
-        set(g->mutable_beverloo_k(), fit.beverloo_k);
+        set(&v1::FitGroup::mutable_gamma, fit.gamma);
+        set(&v1::FitGroup::mutable_phi_inf, fit.phi_inf);
+        set(&v1::FitGroup::mutable_alpha1, fit.alpha1);
+        set(&v1::FitGroup::mutable_alpha2_cm, fit.alpha2_cm);
+        set(&v1::FitGroup::mutable_beverloo_c, fit.beverloo_c);
+        set(&v1::FitGroup::mutable_beverloo_k, fit.beverloo_k);
         for (double p : fit.predicted_beads_per_s) g->add_predicted_beads_per_s(p);
         g->set_pearson_r(fit.pearson_r);
         for (const auto& e : fit.errors)

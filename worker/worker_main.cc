@@ -16,7 +16,7 @@
 #include <mutex>
 #include <thread>
 
-#include "proto/message_limits.h"
+#include "proto/channel_credentials.h"
 #include "proto/spec_convert.h"
 #include "siloflow/v1/siloflow.grpc.pb.h"
 #include "worker/dem/simulation.h"
@@ -201,7 +201,7 @@ std::string read_token(const std::string& file) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string server = "127.0.0.1:7421", token_file, worker_id;
+  std::string server = "127.0.0.1:7421", token_file, worker_id, tls_ca;
   Connection conn;
   int threads = 1, slots = 1;
   CLI::App app{"siloflow-worker: runs siloflow jobs leased from a siloflowd server"};
@@ -211,6 +211,9 @@ int main(int argc, char** argv) {
                  "(default: $SILOFLOW_TOKEN)");
   app.add_option("--threads", threads, "Engine threads per job")->check(CLI::Range(1, 256));
   app.add_option("--slots", slots, "Jobs at once")->check(CLI::Range(1, 64));
+  app.add_option("--tls-ca", tls_ca,
+                 "Talk TLS to the server, trusting this PEM file (or 'system': the system's "
+                 "certificate authorities)");
   app.add_option("--worker-id", worker_id, "Name in the server's log (default host-pid)");
   app.add_option("--checkpoint-interval", conn.checkpoint_interval_s,
                  "Seconds (wall clock) between checkpoints of a running job; 0: none")
@@ -226,11 +229,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "siloflow-worker: no token: give --token-file or set SILOFLOW_TOKEN\n");
     return 2;
   }
-  grpc::ChannelArguments channel_args;
-  channel_args.SetMaxReceiveMessageSize(api::kMaxMessageBytes);  // an Execute with a checkpoint
-  channel_args.SetMaxSendMessageSize(api::kMaxMessageBytes);
-  conn.channel =
-      grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), channel_args);
+  try {
+    conn.channel = api::open_channel(server, tls_ca);  // room for an Execute with a checkpoint
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "siloflow-worker: %s\n", e.what());
+    return 2;
+  }
   conn.stub = v1::SiloflowWorker::NewStub(conn.channel);
   signal(SIGTERM, [](int) { g_stopping = true; });
   signal(SIGINT, [](int) { g_stopping = true; });

@@ -244,6 +244,43 @@ TEST_F(Cluster, SweepCreatesTheProductAndFinishesWithItsRuns) {
   }
   const auto runs = nlohmann::json::parse(cli("runs --json").out);
   EXPECT_EQ(runs.size(), 4u);
+
+  // The server's cross-run fit: one group per (beta, gap, mu_w), each with its two radii.
+  siloflow::v1::FitRequest fit_req;
+  fit_req.mutable_selection()->mutable_gap_over_d()->set_lo(1.1);
+  fit_req.mutable_selection()->mutable_gap_over_d()->set_hi(1.1);
+  siloflow::v1::FitResponse fit;
+  grpc::ClientContext fit_ctx;
+  fit_ctx.AddMetadata("authorization", "Bearer tok-ben");  // anyone with a user token reads
+  ASSERT_TRUE(stub_->Fit(&fit_ctx, fit_req, &fit).ok());
+  ASSERT_EQ(fit.groups_size(), 2);
+  for (const auto& g : fit.groups()) {
+    SCOPED_TRACE(g.hopper_angle_deg());
+    EXPECT_EQ(g.run_ids_size(), 2);
+    ASSERT_EQ(g.measured_beads_per_s_size(), 2);
+    for (const auto& r : runs) {
+      for (int k = 0; k < g.run_ids_size(); ++k) {
+        if (r["run_id"] == g.run_ids(k)) {
+          EXPECT_EQ(r["flow_rate"]["mean_beads_per_s"].get<double>(), g.measured_beads_per_s(k));
+        }
+      }
+    }
+    // v_c(R) = sqrt(2 gamma g R) has one parameter, so two radii fit it; gamma is the free-fall
+    // height in units of R, of order one (the paper finds 0.3 to 3): (0.1, 10) catches a unit slip.
+    ASSERT_TRUE(g.has_gamma()) << g.error();
+    EXPECT_GT(g.gamma().value(), 0.1);
+    EXPECT_LT(g.gamma().value(), 10.0);
+    // phi_c(R) has three parameters: two radii cannot fit it, and the group says so.
+    EXPECT_FALSE(g.has_phi_inf());
+    EXPECT_FALSE(g.error().empty());
+  }
+  // A selection that matches no run gives no group.
+  fit_req.mutable_selection()->mutable_hopper_angle_deg()->set_lo(60.0);
+  fit_req.mutable_selection()->mutable_hopper_angle_deg()->set_hi(60.0);
+  grpc::ClientContext none_ctx;
+  none_ctx.AddMetadata("authorization", "Bearer tok-ana");
+  ASSERT_TRUE(stub_->Fit(&none_ctx, fit_req, &fit).ok());
+  EXPECT_EQ(fit.groups_size(), 0);
 }
 
 TEST_F(Cluster, CancelStopsTheWorkerAndOnlyTheOwnerMayCancel) {
@@ -372,6 +409,36 @@ TEST_F(Cluster, AKilledServerRestartsWithItsRunsAndQueue) {
   // A watcher reattaches and sees the queued job through once a worker comes.
   start_worker();
   EXPECT_EQ(cli("watch " + queued.job_id()).status, 0);
+}
+
+TEST_F(Cluster, ServesTlsToWorkersAndTheCliAndRefusesPlainText) {
+  // A self-signed certificate for the loopback address, made for this test.
+  const std::string cert = (dir_ / "server.crt").string(), key = (dir_ / "server.key").string();
+  const std::string openssl =
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost"
+      " -addext subjectAltName=IP:127.0.0.1,DNS:localhost -keyout " +
+      key + " -out " + cert + " 2>/dev/null";
+  ASSERT_EQ(std::system(openssl.c_str()), 0) << "openssl is needed for this test";
+  kill(server_, SIGTERM);
+  ASSERT_EQ(wait_exit(server_, 10s), 0);
+  address_.clear();
+  start_server({"--tls-cert", cert, "--tls-key", key});
+  start_worker({"--tls-ca", cert});
+  const auto submitted =
+      cli("submit --tls-ca " + cert +
+          " --width 3cm --radius 0.4cm --beads 500 --reinject --blocks 2 --settle-time 0.05s "
+          "--json --watch");
+  EXPECT_EQ(submitted.status, 0) << submitted.out;
+  EXPECT_NE(submitted.out.find("JOB_STATE_SUCCEEDED"), std::string::npos) << submitted.out;
+  // In plain text the server cannot be reached, and the CLI says where it tried.
+  const auto plain = cli("jobs");
+  EXPECT_EQ(plain.status, 1) << plain.out;
+  EXPECT_NE(plain.out.find("cannot reach siloflowd at " + address_), std::string::npos)
+      << plain.out;
+  // A missing certificate file is a usage error that names it.
+  const auto missing = cli("jobs --tls-ca " + (dir_ / "nope.pem").string());
+  EXPECT_EQ(missing.status, 2) << missing.out;
+  EXPECT_NE(missing.out.find("nope.pem"), std::string::npos) << missing.out;
 }
 
 TEST_F(Cluster, LocalWorkersRunJobsAndStopWithTheServer) {
