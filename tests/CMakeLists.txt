@@ -59,3 +59,14 @@ add_dependencies(integration_tests siloflowd siloflow-worker siloflow)
 siloflow_warnings(integration_tests)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 300)
+
+# The Python client against a real server and worker. Debian's python3-grpcio and python3-protobuf
+# serve the system interpreter, which is therefore preferred to any other python3 on the PATH.
+find_program(SILOFLOW_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SILOFLOW_PYTHON)
+  find_program(SILOFLOW_PYTHON NAMES python3 REQUIRED)
+endif()
+add_test(NAME python_client
+  COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/python_client_test.py)
+set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 300
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SILOFLOWD=$<TARGET_FILE:siloflowd>;SILOFLOW_WORKER=$<TARGET_FILE:siloflow-worker>")
