@@ -47,7 +47,27 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-void run_case(const Case& c, const std::vector<int>& thread_counts, bool probes) {
+// The settled bed, from the cache folder when an earlier run left it there (settling the standard
+// bed takes minutes and is not what is timed).
+bool load_settled(const std::string& path, std::vector<dem::BeadState>& beads) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t n = 0;
+  if (!in.read(reinterpret_cast<char*>(&n), sizeof n)) return false;
+  beads.resize(n);
+  return static_cast<bool>(
+      in.read(reinterpret_cast<char*>(beads.data()), std::streamsize(n * sizeof(dem::BeadState))));
+}
+
+void save_settled(const std::string& path, const std::vector<dem::BeadState>& beads) {
+  std::ofstream out(path, std::ios::binary);
+  const std::uint64_t n = beads.size();
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  out.write(reinterpret_cast<const char*>(beads.data()),
+            std::streamsize(n * sizeof(dem::BeadState)));
+}
+
+void run_case(const Case& c, const std::vector<int>& thread_counts, bool probes,
+              const std::string& cache) {
   dem::SimulationConfig config;
   config.silo.width_cm = c.width_cm;
   config.silo.orifice_radius_cm = 1.0;
@@ -55,12 +75,18 @@ void run_case(const Case& c, const std::vector<int>& thread_counts, bool probes)
   fill.bead_count = c.beads;
   fill.seed = 12345;
   std::vector<dem::BeadState> settled;
-  {
+  const std::string cached =
+      cache.empty() ? "" : cache + "/" + c.name + "-" + std::to_string(c.settle_steps) + ".beads";
+  if (!cached.empty() && load_settled(cached, settled)) {
+    std::fprintf(stderr, "# %s: %zu settled beads from %s\n", c.name.c_str(), settled.size(),
+                 cached.c_str());
+  } else {
     dem::Simulation sim(config, dem::hexagonal_fill(config, fill), thread_counts.back());
     sim.advance(c.settle_steps);
     settled = sim.beads();
     std::fprintf(stderr, "# %s: %zu beads settled for %lld steps, KE %.3g erg\n", c.name.c_str(),
                  settled.size(), static_cast<long long>(c.settle_steps), sim.kinetic_energy_erg());
+    if (!cached.empty()) save_settled(cached, settled);
   }
   for (int threads : thread_counts) {
     dem::Simulation sim(config, settled, threads);
@@ -110,6 +136,7 @@ int main(int argc, char** argv) {
   std::string cases = "standard,large,paper", threads = "1,2";
   double scale = 1.0;
   bool probes = false;
+  std::string cache;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--cases=", 0) == 0) {
@@ -118,12 +145,14 @@ int main(int argc, char** argv) {
       threads = a.substr(10);
     } else if (a == "--probes") {
       probes = true;  // time the engine with the flow-rate and exit-line probes attached
+    } else if (a.rfind("--settled-cache=", 0) == 0) {
+      cache = a.substr(16);  // a folder: keep and reuse the settled beds between runs
     } else if (a.rfind("--scale=", 0) == 0) {
       scale = std::atof(a.c_str() + 8);  // fraction of every step count, for a quick look
     } else {
       std::fprintf(stderr,
                    "usage: bench_engine [--cases=standard,large,paper] [--threads=1,2] "
-                   "[--scale=1] [--probes]\n");
+                   "[--scale=1] [--probes] [--settled-cache=DIR]\n");
       return 2;
     }
   }
@@ -139,7 +168,7 @@ int main(int argc, char** argv) {
   for (const auto& name : split(cases)) {
     bool found = false;
     for (const auto& c : all) {
-      if (c.name == name) run_case(c, thread_counts, probes), found = true;
+      if (c.name == name) run_case(c, thread_counts, probes, cache), found = true;
     }
     if (!found) {
       std::fprintf(stderr, "unknown case '%s' (standard, large, paper)\n", name.c_str());
