@@ -31,7 +31,10 @@ endif()
 # Warnings are errors on our own targets; generated code gets its own target without them.
 function(siloflow_warnings target)
   # -Wrestrict is off: GCC 12 at -O3 reports std::string concatenations falsely (GCC bug 105329).
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror -Wno-restrict)
+  # -Wpsabi is off: it notes that 32-byte SIMD lanes (worker/dem/simd.h) would pass differently
+  # between compilers without AVX; they never cross a library boundary.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror -Wno-restrict
+    -Wno-psabi)
 endfunction()
 
 find_package(Threads REQUIRED)

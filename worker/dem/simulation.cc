@@ -37,7 +37,6 @@ void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
   motion.assign(n, MotionState{});
   wall_seg.assign(n * kWallSlots, -1);
   wall_xi.assign(n * kWallSlots * 3, 0.0);
-  plate_xi.assign(n * 6, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     const BeadState& b = beads[i];
     id[i] = b.id;
@@ -145,68 +144,27 @@ void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
   }
 }
 
+// Pairs and plates in the lane kernels (force_kernels.h), then the walls, which few beads touch.
+// Every bead's plate and wall forces land in f, t; its pairs are summed in finish_step.
 void Simulation::Impl::compute_forces(int tid) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   ts.wall_force.fill(Vec3{});
-  const double d = c.diameter_cm, d2 = d * d, rad = c.radius_cm, mu = c.friction;
-  double max_overlap = 0.0;
-  const MotionState* __restrict M = motion.data();
-  PairSlot* __restrict S = slots.data();
-  const std::uint32_t* __restrict partners = partner.data();
-  const std::uint32_t* __restrict offset = pair_offset.data();
-  for (std::size_t i = begin(tid), e = end(tid); i < e; ++i) {
-    const MotionState& mi = M[i];
-    const Vec3 ri{mi.x, mi.y, mi.z};
-    const Vec3 vi{mi.vx, mi.vy, mi.vz};
-    const Vec3 wi{mi.wx, mi.wy, mi.wz};
-    // The bead sums its own pairs here, then its walls and plates, then (finish_step) the pairs it
-    // is the partner of: always the same order, whatever the thread count.
-    Vec3 force{}, torque{};
-    for (std::uint32_t p = offset[i], pe = offset[i + 1]; p < pe; ++p) {
-      const MotionState& mj = M[partners[p]];
-      PairSlot& slot = S[p];
-      const Vec3 dr{ri.x - mj.x, ri.y - mj.y, ri.z - mj.z};
-      const double r2 = dot(dr, dr);
-      if (r2 >= d2) {
-        slot = PairSlot{};
-        continue;
-      }
-      const double r = std::sqrt(r2);
-      const Vec3 nrm = (1.0 / r) * dr;
-      const double overlap = d - r;
-      max_overlap = std::max(max_overlap, overlap);
-      const Vec3 wsum{wi.x + mj.wx, wi.y + mj.wy, wi.z + mj.wz};
-      const Vec3 v = Vec3{vi.x - mj.vx, vi.y - mj.vy, vi.z - mj.vz} - rad * cross(wsum, nrm);
-      Vec3 sp{slot.xi[0], slot.xi[1], slot.xi[2]};
-      const ContactForce f = contact_force(c, nrm, overlap, v, sp, mu, dt);
-      const Vec3 t = rad * cross(f.tangential, nrm);
-      slot = PairSlot{{sp.x, sp.y, sp.z}, {f.force.x, f.force.y, f.force.z}, {t.x, t.y, t.z}};
-      force = force + f.force;
-      torque = torque + t;
-    }
+  const std::size_t b = begin(tid), e = end(tid);
+  double max_overlap = pair_forces(c, dt, motion.data(), pairs, pair_offset[b], pair_offset[e]);
+  std::array<double, 3> plate_load{};
+  const PlateArrays plates{{plate_sx.data(), plate_sy.data(), plate_sz.data()},
+                           {fx.data(), fy.data(), fz.data()},
+                           {tx.data(), ty.data(), tz.data()}};
+  max_overlap =
+      std::max(max_overlap, plate_forces(c, dt, gap_cm, motion.data(), plates, b, e, plate_load));
+  ts.wall_force[kWallKindCount] = {plate_load[0], plate_load[1], plate_load[2]};
 
-    auto wall_contact = [&](Vec3 nrm, double overlap, double* xi, double friction, Vec3& load) {
-      max_overlap = std::max(max_overlap, overlap);
-      const Vec3 v = vi - rad * cross(wi, nrm);
-      Vec3 s{xi[0], xi[1], xi[2]};
-      const ContactForce f = contact_force(c, nrm, overlap, v, s, friction, dt);
-      xi[0] = s.x, xi[1] = s.y, xi[2] = s.z;
-      force = force + f.force;
-      torque = torque + rad * cross(f.tangential, nrm);
-      load = load - f.force;
-    };
-    double* pxi = &plate_xi[i * 6];
-    Vec3& plate_load = ts.wall_force[kWallKindCount];
-    if (ri.y < rad) {
-      wall_contact({0.0, 1.0, 0.0}, rad - ri.y, pxi, c.plate_friction, plate_load);
-    } else {
-      pxi[0] = pxi[1] = pxi[2] = 0.0;
-    }
-    if (ri.y > gap_cm - rad) {
-      wall_contact({0.0, -1.0, 0.0}, ri.y - (gap_cm - rad), pxi + 3, c.plate_friction, plate_load);
-    } else {
-      pxi[3] = pxi[4] = pxi[5] = 0.0;
-    }
+  const double rad = c.radius_cm, mu = c.friction;
+  for (std::size_t i = b; i < e; ++i) {
+    if (wall_seg[i * kWallSlots] < 0) continue;
+    const MotionState& mi = motion[i];
+    const Vec3 ri{mi.x, mi.y, mi.z}, vi{mi.vx, mi.vy, mi.vz}, wi{mi.wx, mi.wy, mi.wz};
+    Vec3 force{fx[i], fy[i], fz[i]}, torque{tx[i], ty[i], tz[i]};
     for (int k = 0; k < kWallSlots; ++k) {
       const int seg = wall_seg[i * kWallSlots + static_cast<std::size_t>(k)];
       if (seg < 0) break;
@@ -232,8 +190,16 @@ void Simulation::Impl::compute_forces(int tid) {
         continue;
       }
       const double dist = std::sqrt(dist2);
-      wall_contact({ddx / dist, 0.0, ddz / dist}, rad - dist, wxi, mu,
-                   ts.wall_force[static_cast<std::size_t>(w.kind)]);
+      const Vec3 nrm{ddx / dist, 0.0, ddz / dist};
+      const double overlap = rad - dist;
+      max_overlap = std::max(max_overlap, overlap);
+      Vec3 s{wxi[0], wxi[1], wxi[2]};
+      const ContactForce f = contact_force(c, nrm, overlap, vi - rad * cross(wi, nrm), s, mu, dt);
+      wxi[0] = s.x, wxi[1] = s.y, wxi[2] = s.z;
+      force = force + f.force;
+      torque = torque + rad * cross(f.tangential, nrm);
+      Vec3& load = ts.wall_force[static_cast<std::size_t>(w.kind)];
+      load = load - f.force;
     }
     fx[i] = force.x, fy[i] = force.y, fz[i] = force.z;
     tx[i] = torque.x, ty[i] = torque.y, tz[i] = torque.z;
@@ -245,14 +211,25 @@ void Simulation::Impl::finish_step(int tid) {
   const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia;
   const double weight = c.mass_g * kGravity_cm_s2;
   const std::size_t b = begin(tid), e = end(tid);
+  const double* __restrict PF0 = pairs.force[0].data();
+  const double* __restrict PF1 = pairs.force[1].data();
+  const double* __restrict PF2 = pairs.force[2].data();
+  const double* __restrict PT0 = pairs.torque[0].data();
+  const double* __restrict PT1 = pairs.torque[1].data();
+  const double* __restrict PT2 = pairs.torque[2].data();
   for (std::size_t i = b; i < e; ++i) {
+    // Plates and walls, the bead's own pairs, then the pairs it is the partner of: always the same
+    // order, whatever the thread count.
     double f0 = fx[i], f1 = fy[i], f2 = fz[i], t0 = tx[i], t1 = ty[i], t2 = tz[i];
+    for (std::uint32_t p = pair_offset[i], pe = pair_offset[i + 1]; p < pe; ++p) {
+      f0 += PF0[p], f1 += PF1[p], f2 += PF2[p];
+      t0 += PT0[p], t1 += PT1[p], t2 += PT2[p];
+    }
     // Newton's third law; the torques of equal spheres on each other are equal.
     for (std::uint32_t q = rev_offset[i], qe = rev_offset[i + 1]; q < qe; ++q) {
       const std::uint32_t p = rev_pair[q];
-      const PairSlot& slot = slots[p];
-      f0 -= slot.force[0], f1 -= slot.force[1], f2 -= slot.force[2];
-      t0 += slot.torque[0], t1 += slot.torque[1], t2 += slot.torque[2];
+      f0 -= PF0[p], f1 -= PF1[p], f2 -= PF2[p];
+      t0 += PT0[p], t1 += PT1[p], t2 += PT2[p];
     }
     f2 -= weight;
     fx[i] = f0, fy[i] = f1, fz[i] = f2;
@@ -342,8 +319,7 @@ void Simulation::Impl::rebuild(int tid) {
     pair_offset.assign(n + 1, 0);
     for (std::size_t i = 0; i < n; ++i) pair_offset[i + 1] = pair_offset[i] + counts[i];
     const std::size_t np = pair_offset[n];
-    partner.resize(np);
-    slots.resize(np);
+    pairs.resize(np);
   }
   team.barrier();
   rebuild_fill(tid);
@@ -439,7 +415,7 @@ void Simulation::Impl::reinject_bead(std::uint32_t i) {
   motion[i] = {x[i], y[i], z[i], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   fx[i] = fy[i] = tx[i] = ty[i] = tz[i] = 0.0;
   fz[i] = -c.mass_g * kGravity_cm_s2;
-  std::fill_n(&plate_xi[i * 6], 6, 0.0);
+  plate_sx[i] = plate_sy[i] = plate_sz[i] = 0.0;
   std::fill_n(&wall_seg[i * kWallSlots], kWallSlots, std::int8_t{-1});
   std::fill_n(&wall_xi[i * kWallSlots * 3], kWallSlots * 3, 0.0);
 }
@@ -450,9 +426,9 @@ void Simulation::Impl::rebuild_history() {
   hist_offset.assign(n_new + 1, 0);
   for (std::size_t i = 0; i < n_old; ++i) {
     for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
-      const double* xi = slots[p].xi;
+      const double xi[3] = {pairs.spring[0][p], pairs.spring[1][p], pairs.spring[2][p]};
       if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) continue;
-      const std::uint32_t a = old_to_new[i], b = old_to_new[partner[p]];
+      const std::uint32_t a = old_to_new[i], b = old_to_new[pairs.partner[p]];
       if (a == kNone || b == kNone) continue;
       ++hist_offset[std::min(a, b) + 1];
     }
@@ -463,9 +439,9 @@ void Simulation::Impl::rebuild_history() {
   std::vector<std::uint32_t> fill(hist_offset.begin(), hist_offset.end() - 1);
   for (std::size_t i = 0; i < n_old; ++i) {
     for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
-      const double* xi = slots[p].xi;
+      const double xi[3] = {pairs.spring[0][p], pairs.spring[1][p], pairs.spring[2][p]};
       if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) continue;
-      const std::uint32_t a = old_to_new[i], b = old_to_new[partner[p]];
+      const std::uint32_t a = old_to_new[i], b = old_to_new[pairs.partner[p]];
       if (a == kNone || b == kNone) continue;
       const double sign = a < b ? 1.0 : -1.0;
       const std::uint32_t k = fill[std::min(a, b)]++;
@@ -491,7 +467,6 @@ void Simulation::Impl::rebuild_history() {
   permute(crossed, 1, tmp_u8);
   permute(wall_seg, kWallSlots, tmp_i8);
   permute(wall_xi, kWallSlots * 3, tmp_d9);
-  permute(plate_xi, 6, tmp_d6);
   n = n_new;
 }
 
@@ -529,14 +504,16 @@ void Simulation::Impl::rebuild_fill(int tid) {
   for (std::size_t i = begin(tid); i < e; ++i) {
     std::uint32_t p = pair_offset[i];
     for_each_half_neighbour(i, [&](std::uint32_t j) {
-      partner[p] = j;
-      slots[p] = PairSlot{};
+      pairs.owner[p] = static_cast<std::uint32_t>(i);
+      pairs.partner[p] = j;
+      double xi[3] = {0.0, 0.0, 0.0};
       for (std::uint32_t h = hist_offset[i]; h < hist_offset[i + 1]; ++h) {
         if (hist_partner[h] == j) {
-          std::copy_n(&hist_xi[3 * h], 3, slots[p].xi);
+          std::copy_n(&hist_xi[3 * h], 3, xi);
           break;
         }
       }
+      for (int a = 0; a < 3; ++a) pairs.spring[static_cast<std::size_t>(a)][p] = xi[a];
       ++p;
     });
     wall_candidates(i, !walls_changed);
@@ -580,6 +557,7 @@ void Simulation::Impl::wall_candidates(std::size_t i, bool keep_history) {
 
 void Simulation::Impl::rebuild_reverse() {
   rev_offset.assign(n + 1, 0);
+  const std::vector<std::uint32_t>& partner = pairs.partner;
   const std::size_t np = partner.size();
   for (std::size_t p = 0; p < np; ++p) ++rev_offset[partner[p] + 1];
   for (std::size_t i = 0; i < n; ++i) rev_offset[i + 1] += rev_offset[i];
@@ -693,7 +671,7 @@ std::int64_t Simulation::neighbour_rebuilds() const {
   return impl_->rebuilds;
 }
 std::size_t Simulation::neighbour_pairs() const {
-  return impl_->partner.size();
+  return impl_->pairs.size();
 }
 std::int64_t Simulation::beads_removed() const {
   return impl_->removed;
@@ -750,12 +728,13 @@ std::size_t Simulation::memory_bytes() const {
   std::size_t bytes = 0;
   auto add = [&](const auto& v) { bytes += v.capacity() * sizeof(v[0]); };
   for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) add(*f);
-  add(s.id), add(s.crossed), add(s.wall_seg), add(s.wall_xi), add(s.plate_xi);
-  add(s.pair_offset), add(s.partner), add(s.rev_offset), add(s.rev_pair);
-  add(s.slots), add(s.motion);
+  add(s.id), add(s.crossed), add(s.wall_seg), add(s.wall_xi);
+  add(s.pair_offset), add(s.rev_offset), add(s.rev_pair);
+  bytes += s.pairs.bytes();
+  add(s.motion);
   add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);
   add(s.hist_offset), add(s.hist_partner), add(s.hist_xi);
-  add(s.tmp_d1), add(s.tmp_d6), add(s.tmp_d9);
+  add(s.tmp_d1), add(s.tmp_d9);
   return bytes;
 }
 

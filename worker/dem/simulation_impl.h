@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "worker/dem/force_kernels.h"
 #include "worker/dem/rng.h"
 #include "worker/dem/simulation.h"
 #include "worker/dem/thread_team.h"
@@ -26,20 +27,6 @@ struct PendingCrossing {
   std::uint32_t sequence;
   std::int64_t bead_id;
   double t0_s, x_old, z_old, vx_old, vz_old;
-};
-
-// What the force loop reads of a bead, for itself and as a neighbour: one or two cache lines
-// instead of nine arrays. Positions at t + dt and the predicted velocities there.
-struct MotionState {
-  double x, y, z, vx, vy, vz, wx, wy, wz;
-};
-
-// One pair of the half list: its tangential spring, and the force and torque it put on the owner
-// in the last step (the partner takes −force and the same torque).
-struct PairSlot {
-  double xi[3];
-  double force[3];
-  double torque[3];
 };
 
 struct FinishedCrossing {
@@ -90,16 +77,16 @@ struct Simulation::Impl {
   std::vector<std::int64_t> id;
   std::vector<std::uint8_t> crossed;
   std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;  // v, ω: full step after a step
-  std::vector<detail::MotionState> motion;              // for the force loop
+  std::vector<MotionState> motion;                      // for the force loop
   std::vector<double> fx, fy, fz, tx, ty, tz;           // force, torque of the last step
   std::vector<double> x0, z0;                           // positions at the last rebuild
   std::vector<std::int8_t> wall_seg;                    // n × detail::kWallSlots, −1 = empty
   std::vector<double> wall_xi;                          // n × detail::kWallSlots × 3
-  std::vector<double> plate_xi;                         // n × 2 × 3 (y = 0, y = ε)
+  std::vector<double> plate_sx, plate_sy, plate_sz;     // the spring of the plate contact
 
   // Half neighbour list (CSR by owner) with each pair's spring and its last force and torque.
-  std::vector<std::uint32_t> pair_offset, partner;
-  std::vector<detail::PairSlot> slots;
+  std::vector<std::uint32_t> pair_offset;
+  PairArrays pairs;
   // For each bead, the pairs in which it is the partner, in pair order.
   std::vector<std::uint32_t> rev_offset, rev_pair;
 
@@ -109,8 +96,8 @@ struct Simulation::Impl {
   std::vector<double> hist_xi;
   // One spare buffer per stride: permuting swaps buffers, and a shared spare would hand the
   // largest capacity to every array in turn.
-  std::vector<double> tmp_d1, tmp_d6, tmp_d9;
-  std::vector<detail::MotionState> tmp_motion;
+  std::vector<double> tmp_d1, tmp_d9;
+  std::vector<MotionState> tmp_motion;
   std::vector<std::int64_t> tmp_i64;
   std::vector<std::uint8_t> tmp_u8;
   std::vector<std::int8_t> tmp_i8;
@@ -118,7 +105,8 @@ struct Simulation::Impl {
   double grid_x0 = 0, grid_z0 = 0, grid_inv = 0;
 
   std::vector<std::vector<double>*> per_bead_doubles() {
-    return {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &x0, &z0};
+    return {&x,  &y,  &z,  &vx, &vy, &vz, &wx, &wy,       &wz,       &fx,
+            &fy, &fz, &tx, &ty, &tz, &x0, &z0, &plate_sx, &plate_sy, &plate_sz};
   }
 
   std::size_t begin(int t) const { return ThreadTeam::begin(n, t, team.size()); }

@@ -11,7 +11,7 @@ namespace siloflow::dem {
 namespace {
 
 constexpr std::uint32_t kStateMagic = 0x53464c57;  // "SFLW"
-constexpr std::uint32_t kStateVersion = 1;
+constexpr std::uint32_t kStateVersion = 2;
 
 }  // namespace
 
@@ -52,12 +52,9 @@ void Simulation::save_state(StateWriter& out) const {
   for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) out.put_vector(*f);
   out.put_vector(s.wall_seg);
   out.put_vector(s.wall_xi);
-  out.put_vector(s.plate_xi);
   out.put_vector(s.pair_offset);
-  out.put_vector(s.partner);
-  std::vector<double> springs(3 * s.slots.size());
-  for (std::size_t p = 0; p < s.slots.size(); ++p) std::copy_n(s.slots[p].xi, 3, &springs[3 * p]);
-  out.put_vector(springs);
+  out.put_vector(s.pairs.partner);
+  for (const auto& spring : s.pairs.spring) out.put_vector(spring);
   out.put_vector(s.crossings);
 }
 
@@ -89,32 +86,37 @@ void Simulation::restore_state(StateReader& in) {
   for (auto* f : s.per_bead_doubles()) *f = in.get_vector<double>();
   s.wall_seg = in.get_vector<std::int8_t>();
   s.wall_xi = in.get_vector<double>();
-  s.plate_xi = in.get_vector<double>();
   s.pair_offset = in.get_vector<std::uint32_t>();
-  s.partner = in.get_vector<std::uint32_t>();
-  const auto springs = in.get_vector<double>();
+  auto partner = in.get_vector<std::uint32_t>();
+  std::array<std::vector<double>, 3> springs;
+  for (auto& spring : springs) spring = in.get_vector<double>();
   s.crossings = in.get_vector<ExitCrossing>();
 
   // Sizes that must agree, so that no later step reads past an array.
-  const std::size_t n = s.n, np = s.partner.size();
+  const std::size_t n = s.n, np = partner.size();
   bool consistent = s.crossed.size() == n && s.wall_seg.size() == n * detail::kWallSlots &&
-                    s.wall_xi.size() == n * detail::kWallSlots * 3 && s.plate_xi.size() == n * 6 &&
+                    s.wall_xi.size() == n * detail::kWallSlots * 3 &&
                     s.pair_offset.size() == n + 1 && s.pair_offset.back() == np &&
-                    springs.size() == 3 * np;
+                    springs[0].size() == np && springs[1].size() == np && springs[2].size() == np;
   for (auto* f : s.per_bead_doubles()) consistent = consistent && f->size() == n;
   for (std::size_t i = 0; consistent && i < n; ++i) {
     consistent = s.pair_offset[i] <= s.pair_offset[i + 1];
   }
-  for (std::size_t p = 0; consistent && p < np; ++p) consistent = s.partner[p] < n;
+  for (std::size_t p = 0; consistent && p < np; ++p) consistent = partner[p] < n;
   s.walls = build_walls(s.config.silo, s.open, s.walls_top);
   for (std::size_t k = 0; consistent && k < s.wall_seg.size(); ++k) {
     consistent = s.wall_seg[k] < static_cast<int>(s.walls.size());
   }
   if (!consistent || !in.at_end()) StateReader::fail("its arrays do not fit together");
 
-  s.slots.assign(np, detail::PairSlot{});
-  for (std::size_t p = 0; p < np; ++p) std::copy_n(&springs[3 * p], 3, s.slots[p].xi);
-  s.motion.assign(n, detail::MotionState{});
+  s.pairs.resize(np);
+  s.pairs.partner = std::move(partner);
+  for (int a = 0; a < 3; ++a) s.pairs.spring[a] = std::move(springs[a]);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::fill(s.pairs.owner.begin() + s.pair_offset[i],
+              s.pairs.owner.begin() + s.pair_offset[i + 1], static_cast<std::uint32_t>(i));
+  }
+  s.motion.assign(n, MotionState{});
   s.rebuild_reverse();
   s.wall_overflow = false;
   s.pending.clear();

@@ -1,34 +1,55 @@
-// A plain 3-vector for the contact kernels: small enough that the compiler keeps it in registers.
+// A 3-vector for the contact kernels, of doubles or of SIMD lanes of doubles (simd.h): the same
+// arithmetic, written once, serves one contact at a time and several in parallel, and gives each
+// contact bitwise the same result either way.
 #pragma once
 
 #include <cmath>
 
 namespace siloflow::dem {
 
-struct Vec3 {
-  double x = 0.0, y = 0.0, z = 0.0;
+template <typename T>
+struct Vec3T {
+  T x{}, y{}, z{};
 };
+using Vec3 = Vec3T<double>;
 
-inline Vec3 operator+(Vec3 a, Vec3 b) {
+template <typename T>
+inline Vec3T<T> operator+(Vec3T<T> a, Vec3T<T> b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
 }
-inline Vec3 operator-(Vec3 a, Vec3 b) {
+template <typename T>
+inline Vec3T<T> operator-(Vec3T<T> a, Vec3T<T> b) {
   return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
-inline Vec3 operator-(Vec3 a) {
+template <typename T>
+inline Vec3T<T> operator-(Vec3T<T> a) {
   return {-a.x, -a.y, -a.z};
 }
-inline Vec3 operator*(double s, Vec3 a) {
+template <typename S, typename T>
+inline Vec3T<T> operator*(S s, Vec3T<T> a) {
   return {s * a.x, s * a.y, s * a.z};
 }
-inline double dot(Vec3 a, Vec3 b) {
+template <typename T>
+inline T dot(Vec3T<T> a, Vec3T<T> b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
 }
-inline Vec3 cross(Vec3 a, Vec3 b) {
+template <typename T>
+inline Vec3T<T> cross(Vec3T<T> a, Vec3T<T> b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 inline double norm(Vec3 a) {
   return std::sqrt(dot(a, a));
+}
+
+// The scalar forms of the lane-wise operations in simd.h.
+inline double select(bool condition, double a, double b) {
+  return condition ? a : b;
+}
+inline double max_of(double a, double b) {
+  return a < b ? b : a;
+}
+inline double sqrt_of(double a) {
+  return std::sqrt(a);
 }
 
 }  // namespace siloflow::dem
