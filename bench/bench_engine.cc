@@ -67,8 +67,9 @@ void save_settled(const std::string& path, const std::vector<dem::BeadState>& be
 }
 
 void run_case(const Case& c, const std::vector<int>& thread_counts, bool probes,
-              const std::string& cache) {
+              const std::string& cache, double skin_over_d) {
   dem::SimulationConfig config;
+  if (skin_over_d > 0.0) config.numerics.skin_over_d = skin_over_d;
   config.silo.width_cm = c.width_cm;
   config.silo.orifice_radius_cm = 1.0;
   dem::FillSpec fill;
@@ -137,6 +138,7 @@ int main(int argc, char** argv) {
   double scale = 1.0;
   bool probes = false;
   std::string cache;
+  double skin = 0.0;  // the engine's default
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--cases=", 0) == 0) {
@@ -147,12 +149,14 @@ int main(int argc, char** argv) {
       probes = true;  // time the engine with the flow-rate and exit-line probes attached
     } else if (a.rfind("--settled-cache=", 0) == 0) {
       cache = a.substr(16);  // a folder: keep and reuse the settled beds between runs
+    } else if (a.rfind("--skin=", 0) == 0) {
+      skin = std::atof(a.c_str() + 7);  // Verlet skin in bead diameters, for tuning
     } else if (a.rfind("--scale=", 0) == 0) {
       scale = std::atof(a.c_str() + 8);  // fraction of every step count, for a quick look
     } else {
       std::fprintf(stderr,
                    "usage: bench_engine [--cases=standard,large,paper] [--threads=1,2] "
-                   "[--scale=1] [--probes] [--settled-cache=DIR]\n");
+                   "[--scale=1] [--probes] [--settled-cache=DIR] [--skin=D]\n");
       return 2;
     }
   }
@@ -168,7 +172,7 @@ int main(int argc, char** argv) {
   for (const auto& name : split(cases)) {
     bool found = false;
     for (const auto& c : all) {
-      if (c.name == name) run_case(c, thread_counts, probes, cache), found = true;
+      if (c.name == name) run_case(c, thread_counts, probes, cache, skin), found = true;
     }
     if (!found) {
       std::fprintf(stderr, "unknown case '%s' (standard, large, paper)\n", name.c_str());

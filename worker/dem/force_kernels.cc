@@ -118,8 +118,11 @@ struct Tail {
 }  // namespace
 
 SILOFLOW_KERNEL
-double pair_forces(const ContactConstants& c, double dt, const MotionState* motion,
+double pair_forces(const ContactConstants& constants, double dt, const MotionState* motion,
                    PairArrays& pairs, std::size_t first, std::size_t last) {
+  // A local copy: the compiler then knows the stores below cannot change the constants and keeps
+  // them in registers instead of reloading them for every block.
+  const ContactConstants c = constants;
   const std::array<double*, 3> spring{pairs.spring[0].data(), pairs.spring[1].data(),
                                       pairs.spring[2].data()};
   const std::array<double*, 3> force{pairs.force[0].data(), pairs.force[1].data(),
@@ -155,9 +158,10 @@ double pair_forces(const ContactConstants& c, double dt, const MotionState* moti
 }
 
 SILOFLOW_KERNEL
-double plate_forces(const ContactConstants& c, double dt, double gap_cm, const MotionState* motion,
-                    const PlateArrays& plates, std::size_t first, std::size_t last,
-                    std::array<double, 3>& load) {
+double plate_forces(const ContactConstants& constants, double dt, double gap_cm,
+                    const MotionState* motion, const PlateArrays& plates, std::size_t first,
+                    std::size_t last, std::array<double, 3>& load) {
+  const ContactConstants c = constants;  // in registers (see pair_forces)
   Lanes max_overlap{};
   Vec3T<Lanes> sum{};
   std::size_t i = first;
