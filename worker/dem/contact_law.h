@@ -24,8 +24,9 @@ using ContactForce = ContactForceT<double>;
 // Written without branches (selects instead): whether a contact slides is close to random, and a
 // mispredicted branch costs more than the arithmetic it would skip; lanes need selects anyway.
 template <typename T>
-inline ContactForceT<T> contact_force(const ContactConstants& c, Vec3T<T> n, T overlap, Vec3T<T> v,
-                                      Vec3T<T>& xi, double mu, double dt) {
+[[gnu::always_inline]] inline ContactForceT<T> contact_force(const ContactConstants& c, Vec3T<T> n,
+                                                             T overlap, Vec3T<T> v, Vec3T<T>& xi,
+                                                             double mu, double dt) {
   const T zero{}, one = zero + 1.0;
   const T vn = dot(v, n);
   const Vec3T<T> vt = v - vn * n;

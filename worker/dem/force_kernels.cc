@@ -1,6 +1,8 @@
 #include "worker/dem/force_kernels.h"
 
 #include <algorithm>
+#include <cmath>
+#include <type_traits>
 
 #include "worker/dem/contact_law.h"
 #include "worker/dem/simd.h"
@@ -61,10 +63,13 @@ inline Gathered gather(const MotionState* m, const std::uint32_t* index) {
 }
 
 // kLanes pairs: owners and partners by index, springs and outputs at `at` in the arrays.
-inline void pair_block(const ContactConstants& c, double dt, const MotionState* motion,
-                       const std::uint32_t* owner, const std::uint32_t* partner,
-                       const std::array<double*, 3>& spring, const std::array<double*, 3>& force,
-                       const std::array<double*, 3>& torque, std::size_t at, Lanes& max_overlap) {
+[[gnu::always_inline]] inline void pair_block(const ContactConstants& c, double dt,
+                                              const MotionState* motion, const std::uint32_t* owner,
+                                              const std::uint32_t* partner,
+                                              const std::array<double*, 3>& spring,
+                                              const std::array<double*, 3>& force,
+                                              const std::array<double*, 3>& torque, std::size_t at,
+                                              Lanes& max_overlap) {
   const double d = c.diameter_cm, rad = c.radius_cm;
   const Gathered i = gather(motion, owner), j = gather(motion, partner);
   const Vec3T<Lanes> dr = i.r - j.r;
@@ -82,28 +87,6 @@ inline void pair_block(const ContactConstants& c, double dt, const MotionState* 
   store3(force, at, select3(contact, f.force, none));
   store3(torque, at, select3(contact, t, none));
   max_overlap = max_of(max_overlap, select(contact, overlap, Lanes{}));
-}
-
-// kLanes beads from `first` against the plates.
-inline void plate_block(const ContactConstants& c, double dt, double gap, const MotionState* motion,
-                        const std::uint32_t* index, const PlateArrays& p, std::size_t at,
-                        Lanes& max_overlap, Vec3T<Lanes>& load) {
-  const double rad = c.radius_cm;
-  const Gathered b = gather(motion, index);
-  const auto near_plate = b.r.y < rad;  // y = 0; else perhaps y = gap
-  const auto touch = near_plate | (b.r.y > gap - rad);
-  const Lanes zero{};
-  const Vec3T<Lanes> n{zero, select(near_plate, simd::splat(1.0), simd::splat(-1.0)), zero};
-  const Lanes overlap = select(near_plate, rad - b.r.y, b.r.y - (gap - rad));
-  const Vec3T<Lanes> v = b.v - rad * cross(b.w, n);
-  Vec3T<Lanes> s = load3(p.spring, at);
-  const ContactForceT<Lanes> f = contact_force(c, n, overlap, v, s, c.plate_friction, dt);
-  const Vec3T<Lanes> none{}, force = select3(touch, f.force, none);
-  store3(p.spring, at, select3(touch, s, none));
-  store3(p.force, at, force);
-  store3(p.torque, at, select3(touch, rad * cross(f.tangential, n), none));
-  load = load - force;
-  max_overlap = max_of(max_overlap, select(touch, overlap, zero));
 }
 
 // The last, partial block of a loop: the missing lanes repeat the last element and are not
@@ -157,44 +140,168 @@ double pair_forces(const ContactConstants& constants, double dt, const MotionSta
   return simd::max_lane(max_overlap);
 }
 
-SILOFLOW_KERNEL
-double plate_forces(const ContactConstants& constants, double dt, double gap_cm,
-                    const MotionState* motion, const PlateArrays& plates, std::size_t first,
-                    std::size_t last, std::array<double, 3>& load) {
-  const ContactConstants c = constants;  // in registers (see pair_forces)
-  Lanes max_overlap{};
-  Vec3T<Lanes> sum{};
-  std::size_t i = first;
-  std::uint32_t index[kLanes];
-  for (; i + kLanes <= last; i += kLanes) {
-    for (int k = 0; k < kLanes; ++k) index[k] = static_cast<std::uint32_t>(i + k);
-    plate_block(c, dt, gap_cm, motion, index, plates, i, max_overlap, sum);
+namespace {
+
+// One bead (T = double) or kLanes consecutive beads (T = Lanes) of drift_and_plates, with the same
+// operations either way. The blocks are always inlined: each instruction-set clone of a kernel
+// must get its own copy, not share one compiled for the baseline.
+template <typename T>
+inline T load_at(const double* p) {
+  if constexpr (std::is_same_v<T, double>) {
+    return *p;
+  } else {
+    return simd::load(p);
   }
-  if (i < last) {
-    Tail<3> tail;
-    const std::size_t count = last - i;
-    for (std::size_t k = 0; k < static_cast<std::size_t>(kLanes); ++k) {
-      const std::size_t q = i + std::min(k, count - 1);
-      tail.index[0][k] = static_cast<std::uint32_t>(q);
-      for (int a = 0; a < 3; ++a) tail.buffer[0][a][k] = plates.spring[a][q];
-    }
-    const PlateArrays local{tail.lanes(0), tail.lanes(1), tail.lanes(2)};
-    Vec3T<Lanes> part{};
-    plate_block(c, dt, gap_cm, motion, tail.index[0], local, 0, max_overlap, part);
-    for (std::size_t k = 0; k < count; ++k) {
-      for (int a = 0; a < 3; ++a) {
-        plates.spring[a][i + k] = tail.buffer[0][a][k];
-        plates.force[a][i + k] = tail.buffer[1][a][k];
-        plates.torque[a][i + k] = tail.buffer[2][a][k];
-      }
-      sum.x[0] -= tail.buffer[1][0][k], sum.y[0] -= tail.buffer[1][1][k];
-      sum.z[0] -= tail.buffer[1][2][k];
-    }
-  }
+}
+inline void store_at(double* p, double v) {
+  *p = v;
+}
+inline void store_at(double* p, Lanes v) {
+  simd::store(p, v);
+}
+inline double lane(double v, int) {
+  return v;
+}
+inline double lane(Lanes v, int k) {
+  return v[k];
+}
+inline bool lane(bool m, int) {
+  return m;
+}
+inline bool lane(simd::Mask m, int k) {
+  return m[k] != 0;
+}
+inline bool any(bool m) {
+  return m;
+}
+inline bool any(simd::Mask m) {
   for (int k = 0; k < kLanes; ++k) {
-    load[0] += sum.x[k], load[1] += sum.y[k], load[2] += sum.z[k];
+    if (m[k]) return true;
   }
-  return simd::max_lane(max_overlap);
+  return false;
+}
+inline double abs_of(double v) {
+  return std::fabs(v);
+}
+inline Lanes abs_of(Lanes v) {
+  return select(v < 0.0, -v, v);
+}
+inline simd::Mask or_masks(simd::Mask a, simd::Mask b) {
+  return a | b;
+}
+inline bool or_masks(bool a, bool b) {
+  return a || b;
+}
+inline simd::Mask and_masks(simd::Mask a, simd::Mask b) {
+  return a & b;
+}
+inline bool and_masks(bool a, bool b) {
+  return a && b;
+}
+inline simd::Mask not_mask(simd::Mask a) {
+  return ~a;
+}
+inline bool not_mask(bool a) {
+  return !a;
+}
+
+template <typename T>
+struct DriftAccumulator {
+  T max_displacement2{}, max_overlap{};
+  decltype(T{} < T{}) outside{};
+  Vec3T<T> plate_load{};
+};
+
+template <typename T>
+[[gnu::always_inline]] inline void drift_block(const ContactConstants& c, double dt,
+                                               const Domain& dom, const BeadArrays& a,
+                                               std::size_t i, DriftAccumulator<T>& acc,
+                                               std::vector<CrossingCandidate>& crossings) {
+  constexpr int lanes = std::is_same_v<T, double> ? 1 : kLanes;
+  const double hk = dom.kick_per_force, hr = dom.kick_per_torque, rad = c.radius_cm;
+  const Vec3T<T> f{load_at<T>(a.fx + i), load_at<T>(a.fy + i), load_at<T>(a.fz + i)};
+  const Vec3T<T> t{load_at<T>(a.tx + i), load_at<T>(a.ty + i), load_at<T>(a.tz + i)};
+  const Vec3T<T> v{load_at<T>(a.vx + i) + hk * f.x, load_at<T>(a.vy + i) + hk * f.y,
+                   load_at<T>(a.vz + i) + hk * f.z};
+  const Vec3T<T> w{load_at<T>(a.wx + i) + hr * t.x, load_at<T>(a.wy + i) + hr * t.y,
+                   load_at<T>(a.wz + i) + hr * t.z};
+  const Vec3T<T> r{load_at<T>(a.x + i) + dt * v.x, load_at<T>(a.y + i) + dt * v.y,
+                   load_at<T>(a.z + i) + dt * v.z};
+  store_at(a.vx + i, v.x), store_at(a.vy + i, v.y), store_at(a.vz + i, v.z);
+  store_at(a.wx + i, w.x), store_at(a.wy + i, w.y), store_at(a.wz + i, w.z);
+  store_at(a.x + i, r.x), store_at(a.y + i, r.y), store_at(a.z + i, r.z);
+  // Predicted velocities at t + dt, from the last force, for the velocity-dependent forces.
+  const Vec3T<T> pv = v + hk * f, pw = w + hr * t;
+  for (int k = 0; k < lanes; ++k) {
+    a.motion[i + static_cast<std::size_t>(k)] = {lane(r.x, k),  lane(r.y, k),  lane(r.z, k),
+                                                 lane(pv.x, k), lane(pv.y, k), lane(pv.z, k),
+                                                 lane(pw.x, k), lane(pw.y, k), lane(pw.z, k)};
+  }
+  const T dx = r.x - load_at<T>(a.x0 + i), dz = r.z - load_at<T>(a.z0 + i);
+  acc.max_displacement2 = max_of(acc.max_displacement2, dx * dx + dz * dz);
+  // Written so that NaN fails it.
+  const auto inside = and_masks(and_masks(abs_of(r.x) <= dom.x_limit_cm, r.y >= 0.0),
+                                and_masks(r.y <= dom.gap_cm, r.z <= dom.top_cm));
+  acc.outside = or_masks(acc.outside, not_mask(inside));
+  // Exit-line crossings: rare, so looked at one by one. The start of the step is recovered
+  // exactly enough from the drift (z − dt·v) and the kick (v − dt/2·a).
+  if (any(r.z <= 0.0)) {
+    for (int k = 0; k < lanes; ++k) {
+      const std::size_t b = i + static_cast<std::size_t>(k);
+      const double z_old = lane(r.z, k) - dt * lane(v.z, k);
+      if (lane(r.z, k) > 0.0 || a.crossed[b] || z_old <= 0.0) continue;
+      crossings.push_back({static_cast<std::uint32_t>(b), lane(r.x, k) - dt * lane(v.x, k), z_old,
+                           lane(v.x, k) - hk * lane(f.x, k), lane(v.z, k) - hk * lane(f.z, k)});
+    }
+  }
+  // The plates at t + dt.
+  const auto near_plate = r.y < rad;  // y = 0; else perhaps y = gap
+  const auto touch = or_masks(near_plate, r.y > dom.gap_cm - rad);
+  const T zero{}, one = zero + 1.0;
+  const Vec3T<T> n{zero, select(near_plate, one, -one), zero};
+  const T overlap = select(near_plate, rad - r.y, r.y - (dom.gap_cm - rad));
+  const Vec3T<T> u = pv - rad * cross(pw, n);
+  Vec3T<T> s{load_at<T>(a.plate_sx + i), load_at<T>(a.plate_sy + i), load_at<T>(a.plate_sz + i)};
+  const ContactForceT<T> cf = contact_force(c, n, overlap, u, s, c.plate_friction, dt);
+  const Vec3T<T> torque = rad * cross(cf.tangential, n);
+  store_at(a.plate_sx + i, select(touch, s.x, zero));
+  store_at(a.plate_sy + i, select(touch, s.y, zero));
+  store_at(a.plate_sz + i, select(touch, s.z, zero));
+  const Vec3T<T> force{select(touch, cf.force.x, zero), select(touch, cf.force.y, zero),
+                       select(touch, cf.force.z, zero)};
+  store_at(a.fx + i, force.x), store_at(a.fy + i, force.y), store_at(a.fz + i, force.z);
+  store_at(a.tx + i, select(touch, torque.x, zero));
+  store_at(a.ty + i, select(touch, torque.y, zero));
+  store_at(a.tz + i, select(touch, torque.z, zero));
+  acc.plate_load = acc.plate_load - force;
+  acc.max_overlap = max_of(acc.max_overlap, select(touch, overlap, zero));
+}
+
+}  // namespace
+
+SILOFLOW_KERNEL
+DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, const Domain& domain,
+                              const BeadArrays& beads, std::size_t first, std::size_t last,
+                              std::vector<CrossingCandidate>& crossings) {
+  const ContactConstants c = constants;  // in registers (see pair_forces)
+  DriftAccumulator<Lanes> lanes;
+  DriftAccumulator<double> tail;
+  std::size_t i = first;
+  for (; i + kLanes <= last; i += kLanes) drift_block(c, dt, domain, beads, i, lanes, crossings);
+  for (; i < last; ++i) drift_block(c, dt, domain, beads, i, tail, crossings);
+  DriftOutcome out;
+  out.max_displacement2 = std::max(simd::max_lane(lanes.max_displacement2), tail.max_displacement2);
+  out.max_overlap = std::max(simd::max_lane(lanes.max_overlap), tail.max_overlap);
+  out.outside = any(lanes.outside) || tail.outside;
+  for (int k = 0; k < kLanes; ++k) {
+    out.plate_load[0] += lanes.plate_load.x[k];
+    out.plate_load[1] += lanes.plate_load.y[k];
+    out.plate_load[2] += lanes.plate_load.z[k];
+  }
+  out.plate_load[0] += tail.plate_load.x;
+  out.plate_load[1] += tail.plate_load.y;
+  out.plate_load[2] += tail.plate_load.z;
+  return out;
 }
 
 }  // namespace siloflow::dem

@@ -1,6 +1,7 @@
-// The two contact loops that cost most of a step, over structure-of-arrays data and several
-// contacts at once (simd.h): every pair of the half list, and every bead against the plates. Each
-// contact's result is bitwise what the scalar contact law gives, whatever the instruction set.
+// The two loops that cost most of a step, over structure-of-arrays data and several beads or
+// contacts at once (simd.h): the first half of the step with the plate contacts, bead by bead, and
+// every pair of the half list. Each result is bitwise what the scalar code gives, whatever the
+// instruction set.
 #pragma once
 
 #include <array>
@@ -29,22 +30,48 @@ struct PairArrays {
   std::size_t bytes() const;
 };
 
-// Per bead (structure of arrays): the spring of its plate contact (a bead touches at most one
-// plate, the gap being wider than a bead) and the force and torque the plates put on it.
-struct PlateArrays {
-  std::array<double*, 3> spring, force, torque;
-};
-
 // Pairs [first, last): forces, torques and springs written to `pairs`. Returns the largest
 // overlap (cm).
 double pair_forces(const ContactConstants& c, double dt, const MotionState* motion,
                    PairArrays& pairs, std::size_t first, std::size_t last);
 
-// Beads [first, last) against the plates y = 0 and y = gap_cm: each bead's plate force and torque
-// written (0 without contact), its spring updated. Adds the force on the plates to `load` and
-// returns the largest overlap (cm).
-double plate_forces(const ContactConstants& c, double dt, double gap_cm, const MotionState* motion,
-                    const PlateArrays& plates, std::size_t first, std::size_t last,
-                    std::array<double, 3>& load);
+// The beads, structure of arrays, as the first half of a step reads and writes them.
+struct BeadArrays {
+  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz;
+  // In: the last step's force and torque (for the kick); out: the plates' at t + dt.
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  double *plate_sx, *plate_sy, *plate_sz;  // the spring of the plate contact
+  const double *x0, *z0;                   // positions at the last rebuild
+  const std::uint8_t* crossed;             // already counted at the exit line
+  MotionState* motion;                     // out
+};
+
+// The domain a bead must stay in (|x| <= x_limit, 0 <= y <= gap, z <= top), and the half-kicks
+// (dt/2m, dt/2I).
+struct Domain {
+  double x_limit_cm, gap_cm, top_cm;
+  double kick_per_force, kick_per_torque;
+};
+
+// A bead whose centre went from z > 0 to z <= 0 in this step (not counted before), with what the
+// crossing's interpolation needs of the start of the step.
+struct CrossingCandidate {
+  std::uint32_t index;
+  double x_old, z_old, vx_old, vz_old;
+};
+
+struct DriftOutcome {
+  double max_displacement2 = 0.0;      // since the last rebuild, cm²
+  double max_overlap = 0.0;            // with the plates, cm
+  bool outside = false;                // a bead left the domain or is not finite
+  std::array<double, 3> plate_load{};  // force on the plates, dyn
+};
+
+// Beads [first, last): the first half-kick and the drift, the motion the contact loops read, and
+// the plate contacts at t + dt (a bead touches at most one plate, the gap being wider than a bead),
+// whose force and torque replace the last step's in f, t. Crossings are appended.
+DriftOutcome drift_and_plates(const ContactConstants& c, double dt, const Domain& domain,
+                              const BeadArrays& beads, std::size_t first, std::size_t last,
+                              std::vector<CrossingCandidate>& crossings);
 
 }  // namespace siloflow::dem

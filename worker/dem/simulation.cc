@@ -68,96 +68,49 @@ void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
 
 // --- the step ---------------------------------------------------------------------------------
 
+// The first half-kick and the drift, with the plate contacts at t + dt (force_kernels.h); then
+// this thread's exit-line crossings, to complete once the step's final velocity is known.
 void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   ts.bad_index = kNone;
   ts.pending.clear();
-  const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia, h = dt;
+  ts.candidates.clear();
   const std::size_t b = begin(tid), e = end(tid);
-  // Local restrict pointers: the arrays never overlap, and the compiler may then keep everything
-  // in registers and vectorise; the rare crossings are found in a second pass.
-  double* __restrict X = x.data();
-  double* __restrict Y = y.data();
-  double* __restrict Z = z.data();
-  double* __restrict VX = vx.data();
-  double* __restrict VY = vy.data();
-  double* __restrict VZ = vz.data();
-  double* __restrict WX = wx.data();
-  double* __restrict WY = wy.data();
-  double* __restrict WZ = wz.data();
-  MotionState* __restrict M = motion.data();
-  const double* __restrict FX = fx.data();
-  const double* __restrict FY = fy.data();
-  const double* __restrict FZ = fz.data();
-  const double* __restrict TX = tx.data();
-  const double* __restrict TY = ty.data();
-  const double* __restrict TZ = tz.data();
-  const double* __restrict X0 = x0.data();
-  const double* __restrict Z0 = z0.data();
-  double maxd2 = 0.0;
-  bool bad = false;
-  const double xl = x_limit, gap = gap_cm, top = walls_top;
-  for (std::size_t i = b; i < e; ++i) {
-    VX[i] += hk * FX[i];
-    VY[i] += hk * FY[i];
-    VZ[i] += hk * FZ[i];
-    WX[i] += hr * TX[i];
-    WY[i] += hr * TY[i];
-    WZ[i] += hr * TZ[i];
-    X[i] += h * VX[i];
-    Y[i] += h * VY[i];
-    Z[i] += h * VZ[i];
-    // Predicted velocities at t + dt, from the last force, for the velocity-dependent forces.
-    M[i] = {X[i],
-            Y[i],
-            Z[i],
-            VX[i] + hk * FX[i],
-            VY[i] + hk * FY[i],
-            VZ[i] + hk * FZ[i],
-            WX[i] + hr * TX[i],
-            WY[i] + hr * TY[i],
-            WZ[i] + hr * TZ[i]};
-    const double dx = X[i] - X0[i], dz = Z[i] - Z0[i];
-    maxd2 = std::max(maxd2, dx * dx + dz * dz);
-    // Written so that NaN fails it.
-    bad |= !(std::fabs(X[i]) <= xl && Y[i] >= 0.0 && Y[i] <= gap && Z[i] <= top);
-  }
-  ts.max_displacement2 = maxd2;
-  if (bad) {
+  const BeadArrays beads{x.data(),        y.data(),        z.data(),        vx.data(), vy.data(),
+                         vz.data(),       wx.data(),       wy.data(),       wz.data(), fx.data(),
+                         fy.data(),       fz.data(),       tx.data(),       ty.data(), tz.data(),
+                         plate_sx.data(), plate_sy.data(), plate_sz.data(), x0.data(), z0.data(),
+                         crossed.data(),  motion.data()};
+  const Domain domain{x_limit, gap_cm, walls_top, half_dt * inv_mass, half_dt * inv_inertia};
+  const DriftOutcome out = drift_and_plates(c, dt, domain, beads, b, e, ts.candidates);
+  ts.max_displacement2 = out.max_displacement2;
+  ts.plate_overlap = out.max_overlap;
+  ts.plate_load = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
+  if (out.outside) {
     for (std::size_t i = b; i < e && ts.bad_index == kNone; ++i) {
-      if (!(std::fabs(X[i]) <= xl && Y[i] >= 0.0 && Y[i] <= gap && Z[i] <= top)) {
+      if (!(std::fabs(x[i]) <= x_limit && y[i] >= 0.0 && y[i] <= gap_cm && z[i] <= walls_top)) {
         ts.bad_index = static_cast<std::uint32_t>(i);
       }
     }
   }
-  // Exit-line crossings: where the centre went from z > 0 to z <= 0 in this step. The start of
-  // the step is recovered exactly enough from the drift (z − dt·v) and the kick (v − dt/2·a).
   const double t_now = static_cast<double>(step_now) * dt;
-  for (std::size_t i = b; i < e; ++i) {
-    if (Z[i] > 0.0 || crossed[i]) continue;
-    const double zo = Z[i] - h * VZ[i];
-    if (zo <= 0.0) continue;
-    crossed[i] = 1;
-    const double xo = X[i] - h * VX[i];
-    ts.pending.push_back({static_cast<std::uint32_t>(i), step_now, 0, id[i], t_now, xo, zo,
-                          VX[i] - hk * FX[i], VZ[i] - hk * FZ[i]});
+  for (const CrossingCandidate& k : ts.candidates) {
+    crossed[k.index] = 1;
+    ts.pending.push_back(
+        {k.index, step_now, 0, id[k.index], t_now, k.x_old, k.z_old, k.vx_old, k.vz_old});
   }
 }
 
-// Pairs and plates in the lane kernels (force_kernels.h), then the walls, which few beads touch.
-// Every bead's plate and wall forces land in f, t; its pairs are summed in finish_step.
+// The pairs in the lane kernel (force_kernels.h), then the walls, which few beads touch. Every
+// bead's plate force (from integrate_first) and wall force land in f, t; its pairs are summed in
+// finish_step.
 void Simulation::Impl::compute_forces(int tid) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   ts.wall_force.fill(Vec3{});
+  ts.wall_force[kWallKindCount] = ts.plate_load;
   const std::size_t b = begin(tid), e = end(tid);
-  double max_overlap = pair_forces(c, dt, motion.data(), pairs, pair_offset[b], pair_offset[e]);
-  std::array<double, 3> plate_load{};
-  const PlateArrays plates{{plate_sx.data(), plate_sy.data(), plate_sz.data()},
-                           {fx.data(), fy.data(), fz.data()},
-                           {tx.data(), ty.data(), tz.data()}};
-  max_overlap =
-      std::max(max_overlap, plate_forces(c, dt, gap_cm, motion.data(), plates, b, e, plate_load));
-  ts.wall_force[kWallKindCount] = {plate_load[0], plate_load[1], plate_load[2]};
+  double max_overlap = std::max(
+      ts.plate_overlap, pair_forces(c, dt, motion.data(), pairs, pair_offset[b], pair_offset[e]));
 
   const double rad = c.radius_cm, mu = c.friction;
   for (std::size_t i = b; i < e; ++i) {
@@ -413,8 +366,8 @@ void Simulation::Impl::reinject_bead(std::uint32_t i) {
   z[i] = zi;
   vx[i] = vy[i] = vz[i] = wx[i] = wy[i] = wz[i] = 0.0;
   motion[i] = {x[i], y[i], z[i], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-  fx[i] = fy[i] = tx[i] = ty[i] = tz[i] = 0.0;
-  fz[i] = -c.mass_g * kGravity_cm_s2;
+  // Here (between the drift and the contacts) f, t hold the plates' force, none at mid-gap.
+  fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
   plate_sx[i] = plate_sy[i] = plate_sz[i] = 0.0;
   std::fill_n(&wall_seg[i * kWallSlots], kWallSlots, std::int8_t{-1});
   std::fill_n(&wall_xi[i * kWallSlots * 3], kWallSlots * 3, 0.0);

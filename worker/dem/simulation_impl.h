@@ -41,7 +41,10 @@ struct alignas(64) ThreadScratch {
   std::uint32_t bad_index = kNone;  // first bead of this thread that left the domain or went NaN
   std::vector<PendingCrossing> pending;
   std::vector<FinishedCrossing> finished;
+  std::vector<CrossingCandidate> candidates;
   std::array<Vec3, kWallKindCount + 1> wall_force{};  // last slot: the plates
+  double plate_overlap = 0.0;  // the plates' share of this step, found in the first half
+  Vec3 plate_load{};
 };
 
 }  // namespace detail
