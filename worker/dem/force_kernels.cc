@@ -52,14 +52,21 @@ struct Gathered {
   Vec3T<Lanes> r, v, w;
 };
 
-inline Gathered gather(const MotionState* m, const std::uint32_t* index) {
-  using M = MotionState;
-  return {
-      {simd::gather(m, index, &M::x), simd::gather(m, index, &M::y), simd::gather(m, index, &M::z)},
-      {simd::gather(m, index, &M::vx), simd::gather(m, index, &M::vy),
-       simd::gather(m, index, &M::vz)},
-      {simd::gather(m, index, &M::wx), simd::gather(m, index, &M::wy),
-       simd::gather(m, index, &M::wz)}};
+// Four beads' motion, as lanes: two four-double loads per bead and two transposes, instead of
+// 36 single loads.
+[[gnu::always_inline]] inline Gathered gather(const MotionState* m, const std::uint32_t* index) {
+  static_assert(sizeof(MotionState) == 9 * sizeof(double));
+  Lanes lo[kLanes], hi[kLanes], c0[kLanes], c1[kLanes];
+  for (int k = 0; k < kLanes; ++k) {
+    const double* record = &m[index[k]].x;
+    lo[k] = simd::load(record);      // x y z vx
+    hi[k] = simd::load(record + 4);  // vy vz wx wy
+  }
+  simd::transpose(lo, c0);
+  simd::transpose(hi, c1);
+  return {{c0[0], c0[1], c0[2]},
+          {c0[3], c1[0], c1[1]},
+          {c1[2], c1[3], simd::gather(m, index, &MotionState::wz)}};
 }
 
 // kLanes pairs: owners and partners by index, springs and outputs at `at` in the arrays.

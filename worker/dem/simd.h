@@ -13,30 +13,49 @@
 namespace siloflow::dem {
 namespace simd {
 
+// Everything that takes or returns lanes is always inlined: a function left out of line would be
+// compiled once for the baseline instruction set and pass its lanes through memory, whatever
+// clone of a kernel calls it.
+
 inline constexpr int kLanes = 4;
 using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
 using Mask = std::int64_t __attribute__((vector_size(kLanes * sizeof(double))));
 
-inline Lanes splat(double v) {
+[[gnu::always_inline]] inline Lanes splat(double v) {
   return Lanes{} + v;
 }
-inline Lanes load(const double* p) {
+[[gnu::always_inline]] inline Lanes load(const double* p) {
   Lanes v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline void store(double* p, Lanes v) {
+[[gnu::always_inline]] inline void store(double* p, Lanes v) {
   std::memcpy(p, &v, sizeof v);
 }
 // One field of kLanes records (an array of structs), by index.
 template <typename Record>
-inline Lanes gather(const Record* records, const std::uint32_t* index, double Record::*field) {
+[[gnu::always_inline]] inline Lanes gather(const Record* records, const std::uint32_t* index,
+                                           double Record::*field) {
   Lanes v;
   for (int k = 0; k < kLanes; ++k) v[k] = records[index[k]].*field;
   return v;
 }
 
-inline double max_lane(Lanes a) {
+// Four rows of four doubles to four columns: row k's element c lands in lane k of column c.
+[[gnu::always_inline]] inline void transpose(const Lanes (&row)[kLanes], Lanes (&column)[kLanes]) {
+  static_assert(kLanes == 4, "the transpose is written for four lanes");
+  const Mask even{0, 4, 2, 6}, odd{1, 5, 3, 7}, low{0, 1, 4, 5}, high{2, 3, 6, 7};
+  const Lanes t0 = __builtin_shuffle(row[0], row[1], even);
+  const Lanes t1 = __builtin_shuffle(row[0], row[1], odd);
+  const Lanes t2 = __builtin_shuffle(row[2], row[3], even);
+  const Lanes t3 = __builtin_shuffle(row[2], row[3], odd);
+  column[0] = __builtin_shuffle(t0, t2, low);
+  column[1] = __builtin_shuffle(t1, t3, low);
+  column[2] = __builtin_shuffle(t0, t2, high);
+  column[3] = __builtin_shuffle(t1, t3, high);
+}
+
+[[gnu::always_inline]] inline double max_lane(Lanes a) {
   double m = a[0];
   for (int k = 1; k < kLanes; ++k) m = m < a[k] ? a[k] : m;
   return m;
@@ -45,13 +64,14 @@ inline double max_lane(Lanes a) {
 }  // namespace simd
 
 // Beside the scalar forms (vec3.h), where the kernels' templates find them.
-inline simd::Lanes select(simd::Mask condition, simd::Lanes a, simd::Lanes b) {
+[[gnu::always_inline]] inline simd::Lanes select(simd::Mask condition, simd::Lanes a,
+                                                 simd::Lanes b) {
   return condition ? a : b;
 }
-inline simd::Lanes max_of(simd::Lanes a, simd::Lanes b) {
+[[gnu::always_inline]] inline simd::Lanes max_of(simd::Lanes a, simd::Lanes b) {
   return a < b ? b : a;
 }
-inline simd::Lanes sqrt_of(simd::Lanes a) {
+[[gnu::always_inline]] inline simd::Lanes sqrt_of(simd::Lanes a) {
   simd::Lanes r;
   for (int k = 0; k < simd::kLanes; ++k) r[k] = std::sqrt(a[k]);
   return r;

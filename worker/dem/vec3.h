@@ -14,27 +14,27 @@ struct Vec3T {
 using Vec3 = Vec3T<double>;
 
 template <typename T>
-inline Vec3T<T> operator+(Vec3T<T> a, Vec3T<T> b) {
+[[gnu::always_inline]] inline Vec3T<T> operator+(Vec3T<T> a, Vec3T<T> b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
 }
 template <typename T>
-inline Vec3T<T> operator-(Vec3T<T> a, Vec3T<T> b) {
+[[gnu::always_inline]] inline Vec3T<T> operator-(Vec3T<T> a, Vec3T<T> b) {
   return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
 template <typename T>
-inline Vec3T<T> operator-(Vec3T<T> a) {
+[[gnu::always_inline]] inline Vec3T<T> operator-(Vec3T<T> a) {
   return {-a.x, -a.y, -a.z};
 }
 template <typename S, typename T>
-inline Vec3T<T> operator*(S s, Vec3T<T> a) {
+[[gnu::always_inline]] inline Vec3T<T> operator*(S s, Vec3T<T> a) {
   return {s * a.x, s * a.y, s * a.z};
 }
 template <typename T>
-inline T dot(Vec3T<T> a, Vec3T<T> b) {
+[[gnu::always_inline]] inline T dot(Vec3T<T> a, Vec3T<T> b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 template <typename T>
-inline Vec3T<T> cross(Vec3T<T> a, Vec3T<T> b) {
+[[gnu::always_inline]] inline Vec3T<T> cross(Vec3T<T> a, Vec3T<T> b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 inline double norm(Vec3 a) {
