@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <type_traits>
 
 #include "worker/dem/contact_law.h"
@@ -58,9 +60,9 @@ struct Gathered {
   static_assert(sizeof(MotionState) == 9 * sizeof(double));
   Lanes lo[kLanes], hi[kLanes], c0[kLanes], c1[kLanes];
   for (int k = 0; k < kLanes; ++k) {
-    const double* record = &m[index[k]].x;
-    lo[k] = simd::load(record);      // x y z vx
-    hi[k] = simd::load(record + 4);  // vy vz wx wy
+    const auto* record = reinterpret_cast<const unsigned char*>(&m[index[k]]);
+    std::memcpy(&lo[k], record, sizeof(Lanes));                              // x y z vx
+    std::memcpy(&hi[k], record + offsetof(MotionState, vy), sizeof(Lanes));  // vy vz wx wy
   }
   simd::transpose(lo, c0);
   simd::transpose(hi, c1);
@@ -239,10 +241,21 @@ template <typename T>
   store_at(a.x + i, r.x), store_at(a.y + i, r.y), store_at(a.z + i, r.z);
   // Predicted velocities at t + dt, from the last force, for the velocity-dependent forces.
   const Vec3T<T> pv = v + hk * f, pw = w + hr * t;
-  for (int k = 0; k < lanes; ++k) {
-    a.motion[i + static_cast<std::size_t>(k)] = {lane(r.x, k),  lane(r.y, k),  lane(r.z, k),
-                                                 lane(pv.x, k), lane(pv.y, k), lane(pv.z, k),
-                                                 lane(pw.x, k), lane(pw.y, k), lane(pw.z, k)};
+  if constexpr (std::is_same_v<T, double>) {
+    a.motion[i] = {r.x, r.y, r.z, pv.x, pv.y, pv.z, pw.x, pw.y, pw.z};
+  } else {
+    // Four records as two four-wide rows each (the transpose of the lanes), and the last field.
+    const Lanes low[kLanes] = {r.x, r.y, r.z, pv.x}, high[kLanes] = {pv.y, pv.z, pw.x, pw.y};
+    Lanes rows_low[kLanes], rows_high[kLanes];
+    simd::transpose(low, rows_low);
+    simd::transpose(high, rows_high);
+    for (int k = 0; k < kLanes; ++k) {
+      MotionState& m = a.motion[i + static_cast<std::size_t>(k)];
+      auto* bytes = reinterpret_cast<unsigned char*>(&m);  // the record's 9 doubles, in order
+      std::memcpy(bytes, &rows_low[k], sizeof(Lanes));
+      std::memcpy(bytes + offsetof(MotionState, vy), &rows_high[k], sizeof(Lanes));
+      m.wz = pw.z[k];
+    }
   }
   const T dx = r.x - load_at<T>(a.x0 + i), dz = r.z - load_at<T>(a.z0 + i);
   acc.max_displacement2 = max_of(acc.max_displacement2, dx * dx + dz * dz);
