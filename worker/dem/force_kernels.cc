@@ -9,8 +9,9 @@
 #include "worker/dem/contact_law.h"
 #include "worker/dem/simd.h"
 
-// On x86-64 the loops are compiled twice, for AVX2 and for the baseline, and the loader picks one;
-// both give the same numbers (IEEE operations lane by lane, no contraction).
+// On x86-64 the kernels are compiled three times (AVX-512, AVX2, the baseline) and the loader picks
+// one for the machine; all give the same numbers (IEEE operations lane by lane, no contraction).
+// The sanitizer build keeps one.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
     !defined(__SANITIZE_ADDRESS__)
 #define SILOFLOW_KERNEL __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
@@ -38,15 +39,16 @@ std::size_t PairArrays::bytes() const {
 
 namespace {
 
-inline Vec3T<Lanes> select3(simd::Mask m, Vec3T<Lanes> a, Vec3T<Lanes> b) {
+[[gnu::always_inline]] inline Vec3T<Lanes> select3(simd::Mask m, Vec3T<Lanes> a, Vec3T<Lanes> b) {
   return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
 }
 
-inline Vec3T<Lanes> load3(const std::array<double*, 3>& a, std::size_t at) {
+[[gnu::always_inline]] inline Vec3T<Lanes> load3(const std::array<double*, 3>& a, std::size_t at) {
   return {simd::load(a[0] + at), simd::load(a[1] + at), simd::load(a[2] + at)};
 }
 
-inline void store3(const std::array<double*, 3>& a, std::size_t at, Vec3T<Lanes> v) {
+[[gnu::always_inline]] inline void store3(const std::array<double*, 3>& a, std::size_t at,
+                                          Vec3T<Lanes> v) {
   simd::store(a[0] + at, v.x), simd::store(a[1] + at, v.y), simd::store(a[2] + at, v.z);
 }
 
@@ -155,62 +157,62 @@ namespace {
 // operations either way. The blocks are always inlined: each instruction-set clone of a kernel
 // must get its own copy, not share one compiled for the baseline.
 template <typename T>
-inline T load_at(const double* p) {
+[[gnu::always_inline]] inline T load_at(const double* p) {
   if constexpr (std::is_same_v<T, double>) {
     return *p;
   } else {
     return simd::load(p);
   }
 }
-inline void store_at(double* p, double v) {
+[[gnu::always_inline]] inline void store_at(double* p, double v) {
   *p = v;
 }
-inline void store_at(double* p, Lanes v) {
+[[gnu::always_inline]] inline void store_at(double* p, Lanes v) {
   simd::store(p, v);
 }
-inline double lane(double v, int) {
+[[gnu::always_inline]] inline double lane(double v, int) {
   return v;
 }
-inline double lane(Lanes v, int k) {
+[[gnu::always_inline]] inline double lane(Lanes v, int k) {
   return v[k];
 }
-inline bool lane(bool m, int) {
+[[gnu::always_inline]] inline bool lane(bool m, int) {
   return m;
 }
-inline bool lane(simd::Mask m, int k) {
+[[gnu::always_inline]] inline bool lane(simd::Mask m, int k) {
   return m[k] != 0;
 }
-inline bool any(bool m) {
+[[gnu::always_inline]] inline bool any(bool m) {
   return m;
 }
-inline bool any(simd::Mask m) {
+[[gnu::always_inline]] inline bool any(simd::Mask m) {
   for (int k = 0; k < kLanes; ++k) {
     if (m[k]) return true;
   }
   return false;
 }
-inline double abs_of(double v) {
+[[gnu::always_inline]] inline double abs_of(double v) {
   return std::fabs(v);
 }
-inline Lanes abs_of(Lanes v) {
+[[gnu::always_inline]] inline Lanes abs_of(Lanes v) {
   return select(v < 0.0, -v, v);
 }
-inline simd::Mask or_masks(simd::Mask a, simd::Mask b) {
+[[gnu::always_inline]] inline simd::Mask or_masks(simd::Mask a, simd::Mask b) {
   return a | b;
 }
-inline bool or_masks(bool a, bool b) {
+[[gnu::always_inline]] inline bool or_masks(bool a, bool b) {
   return a || b;
 }
-inline simd::Mask and_masks(simd::Mask a, simd::Mask b) {
+[[gnu::always_inline]] inline simd::Mask and_masks(simd::Mask a, simd::Mask b) {
   return a & b;
 }
-inline bool and_masks(bool a, bool b) {
+[[gnu::always_inline]] inline bool and_masks(bool a, bool b) {
   return a && b;
 }
-inline simd::Mask not_mask(simd::Mask a) {
+[[gnu::always_inline]] inline simd::Mask not_mask(simd::Mask a) {
   return ~a;
 }
-inline bool not_mask(bool a) {
+[[gnu::always_inline]] inline bool not_mask(bool a) {
   return !a;
 }
 
