@@ -284,6 +284,14 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
       } else if (e.has_block()) {
         std::printf("block %d: Q = %.0f beads/s (t = %.3f .. %.3f s)\n", e.block().index(),
                     e.block().rate_beads_per_s(), e.block().t_start_s(), e.block().t_end_s());
+      } else if (e.has_profile()) {
+        const auto& p = e.profile();
+        const int mid = p.phi_size() / 2;
+        if (p.phi_size() > 0) {
+          std::printf(
+              "profile: %lld crossings, %d frames; at the centre phi = %.3f, v_z = %.1f cm/s\n",
+              static_cast<long long>(p.crossings()), p.frames(), p.phi(mid), p.vz_cm_s(mid));
+        }
       } else if (e.has_result()) {
         const auto& r = e.result();
         std::printf("result: run %lld, %s, Q = %.0f +- %.0f beads/s over %d blocks\n",

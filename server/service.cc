@@ -111,7 +111,8 @@ storage::RunQuery run_query(const v1::QueryRunsRequest& q) {
 // --- Watch ----------------------------------------------------------------------------------
 
 // Streams one job's events. Pushed to from the executor thread; written on gRPC's. A slow reader
-// is buffered; past kMaxQueued the oldest progress events are dropped (coalesced), never blocks.
+// is buffered; past kMaxQueued the oldest progress event or profile snapshot (each superseded by
+// the next of its kind) is dropped, never blocks.
 class WatchReactor : public grpc::ServerWriteReactor<v1::JobEvent> {
  public:
   WatchReactor(SiloflowState& s, std::int64_t job_id) : s_(s), job_id_(job_id) {}
@@ -119,9 +120,9 @@ class WatchReactor : public grpc::ServerWriteReactor<v1::JobEvent> {
   void push(const v1::JobEvent& e, bool last) {
     std::lock_guard lock(mutex_);
     if (finished_) return;
-    if (queue_.size() >= kMaxQueued && e.has_progress()) {
+    if (queue_.size() >= kMaxQueued && (e.has_progress() || e.has_profile())) {
       for (auto it = queue_.begin(); it != queue_.end(); ++it) {
-        if (it->has_progress()) {
+        if (it->event_case() == e.event_case()) {
           queue_.erase(it);
           break;
         }
@@ -720,6 +721,10 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
     } else if (c.has_block()) {
       v1::JobEvent e;
       *e.mutable_block() = c.block();
+      s_.publish(job->id, e);
+    } else if (c.has_profile()) {
+      v1::JobEvent e;
+      *e.mutable_profile() = c.profile();
       s_.publish(job->id, e);
     } else if (c.has_checkpoint()) {
       const auto& cp = c.checkpoint();

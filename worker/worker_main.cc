@@ -87,6 +87,24 @@ class JobRunner : public run::DischargeObserver {
     block->set_rate_beads_per_s(b.rate_beads_per_s);
     send(c);
   }
+  void on_profiles(const measure::ExitProfiles& p) override {
+    // A snapshot supersedes the last: one every two seconds is enough for a live plot.
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_profile_ < std::chrono::seconds(2)) return;
+    last_profile_ = now;
+    v1::ResultChunk c;
+    auto* out = c.mutable_profile();
+    for (std::size_t k = 0; k < p.x_over_r.size(); ++k) {
+      out->add_x_over_r(p.x_over_r[k]);
+      out->add_phi(p.phi[k]);
+      out->add_vz_cm_s(p.vz_cm_s[k]);
+      out->add_vx_cm_s(p.vx_cm_s[k]);
+      out->add_counts(p.counts[k]);
+    }
+    out->set_frames(p.frames);
+    out->set_crossings(static_cast<std::int64_t>(p.crossings.size()));
+    send(c);
+  }
   bool cancel_requested() override { return cancelled_ || g_stopping; }
   bool checkpoint_due() override {
     if (conn_.checkpoint_interval_s <= 0.0) return false;
@@ -180,7 +198,7 @@ class JobRunner : public run::DischargeObserver {
   std::atomic<bool> cancelled_{false}, done_{false};
   std::mutex mutex_;
   v1::Progress last_progress_;
-  std::chrono::steady_clock::time_point last_sent_{}, last_checkpoint_{};
+  std::chrono::steady_clock::time_point last_sent_{}, last_checkpoint_{}, last_profile_{};
   std::unique_ptr<grpc::ClientContext> context_;
   v1::UploadResponse response_;
   std::unique_ptr<grpc::ClientWriter<v1::ResultChunk>> writer_;

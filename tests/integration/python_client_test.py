@@ -70,6 +70,7 @@ class PythonClientTest(unittest.TestCase):
         self.assertEqual(kinds[0], "state", "a watch starts with the job's state")
         self.assertIn("progress", kinds)
         self.assertEqual(kinds.count("block"), 2, kinds)
+        self.assertIn("profile", kinds, "profile snapshots stream with the blocks")
         self.assertEqual(events[-1]["kind"], "result")
         self.assertEqual([e["state"] for e in events if e["kind"] == "state"][-1], "succeeded")
         sequences = [e["sequence"] for e in events]

@@ -184,9 +184,17 @@ TEST_F(Cluster, SubmitWatchStoreAndQuery) {
   ASSERT_GE(events.size(), 6u);
   EXPECT_TRUE(events.front().contains("state"));
   EXPECT_TRUE(events.back().contains("result"));
-  int blocks = 0;
-  for (const auto& e : events) blocks += e.contains("block");
+  int blocks = 0, profiles = 0;
+  for (const auto& e : events) {
+    blocks += e.contains("block");
+    if (e.contains("profile")) {
+      ++profiles;
+      EXPECT_EQ(e["profile"]["x_over_r"].size(), 20u) << "the report's 20 velocity bins";
+      EXPECT_EQ(e["profile"]["phi"].size(), 20u);
+    }
+  }
   EXPECT_EQ(blocks, 4);
+  EXPECT_GE(profiles, 1) << "profile snapshots stream with the blocks";
   const auto run_id = events.back()["result"]["run_id"].get<std::string>();  // int64 as text
   const auto runs = cli("runs --beta 0 --radius 4mm --gap 1.1d --wall-friction 0.23 --json");
   ASSERT_EQ(runs.status, 0) << runs.out;

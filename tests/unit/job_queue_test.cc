@@ -93,6 +93,30 @@ TEST_F(JobQueueTest, AnExpiredLeaseRequeuesUntilTheAttemptsRunOut) {
   EXPECT_NE(failed->message.find("lost 2 times"), std::string::npos) << failed->message;
 }
 
+TEST_F(JobQueueTest, ACheckpointOutlivesALostLeaseAndGoesWhenTheJobEnds) {
+  const auto j = queue_->submit(job("k1")).job;
+  ASSERT_TRUE(queue_->lease_next("w1", "L1", 1000, 5000));
+  // Binary bytes, zeros included, come back unchanged.
+  const std::string state("\x00\x01\xff state", 9);
+  EXPECT_TRUE(queue_->save_checkpoint("L1", {state, 1200, 0.0024}));
+  EXPECT_FALSE(queue_->save_checkpoint("not-a-lease", {state, 1, 0.0}));
+  EXPECT_EQ(queue_->get(j.id)->checkpoint_step, 1200);
+  // The lease expires: the job is queued again with its checkpoint, for the next worker.
+  queue_->expire(10000, 3);
+  ASSERT_EQ(queue_->get(j.id)->state, "queued");
+  EXPECT_FALSE(queue_->save_checkpoint("L1", {state, 2400, 0.0048}))
+      << "a lost lease saves nothing";
+  const auto kept = queue_->checkpoint(j.id);
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(kept->state, state);
+  EXPECT_EQ(kept->step, 1200);
+  EXPECT_DOUBLE_EQ(kept->sim_time_s, 0.0024);
+  ASSERT_TRUE(queue_->lease_next("w2", "L2", 11000, 5000));
+  ASSERT_TRUE(queue_->finish("L2", "failed", nullptr, "numerical failure"));
+  EXPECT_FALSE(queue_->checkpoint(j.id)) << "an ended job keeps no checkpoint";
+  EXPECT_EQ(queue_->get(j.id)->checkpoint_step, 1200) << "but says how far it had come";
+}
+
 TEST_F(JobQueueTest, CancelTellsTheWorkerOnce) {
   const auto id = queue_->submit(job("k")).job.id;
   ASSERT_TRUE(queue_->lease_next("w1", "L1", 0, 1000));

@@ -44,14 +44,31 @@ bool FlowRateProbe::complete() const {
 
 void FlowRateProbe::save(dem::StateWriter& out) const {
   out.put_vector(times_);
-  out.put_vector(blocks_);
+  out.put<std::uint64_t>(blocks_.size());
+  for (const auto& b : blocks_) {  // field by field: a block's padding is not state
+    out.put(b.index);
+    out.put(b.t_start_s);
+    out.put(b.t_end_s);
+    out.put(b.rate_beads_per_s);
+  }
   out.put(current_rate_.has_value());
   out.put(current_rate_.value_or(0.0));
 }
 
 void FlowRateProbe::restore(dem::StateReader& in) {
   times_ = in.get_vector<double>();
-  blocks_ = in.get_vector<FlowRateBlock>();
+  const auto count = in.get<std::uint64_t>();
+  if (count > times_.size())
+    dem::StateReader::fail("the flow-rate probe has more blocks than beads");
+  blocks_.clear();
+  for (std::uint64_t k = 0; k < count; ++k) {
+    FlowRateBlock b;
+    b.index = in.get<int>();
+    b.t_start_s = in.get<double>();
+    b.t_end_s = in.get<double>();
+    b.rate_beads_per_s = in.get<double>();
+    blocks_.push_back(b);
+  }
   const bool has_rate = in.get<bool>();
   const double rate = in.get<double>();
   current_rate_ = has_rate ? std::optional<double>(rate) : std::nullopt;

@@ -109,7 +109,7 @@ struct ProtocolState {
 };
 
 constexpr std::uint32_t kCheckpointMagic = 0x53464443;  // "SFDC"
-constexpr std::uint32_t kCheckpointVersion = 1;
+constexpr std::uint32_t kCheckpointVersion = 2;
 
 // The protocol settings a checkpoint's probes and counters were made under (the engine checks its
 // own configuration).
@@ -135,7 +135,17 @@ std::string save_run(const DischargeSpec& spec, const ProtocolState& st,
   out.put(kCheckpointMagic);
   out.put(kCheckpointVersion);
   out.put_vector(protocol_signature(spec));
-  out.put(st);
+  // Field by field: the struct's padding bytes are not part of the state.
+  out.put(st.phase);
+  out.put(st.settle_end);
+  out.put(st.settle_time_s);
+  out.put(st.settle_kinetic_energy_per_bead_erg);
+  out.put(st.t_open_s);
+  out.put(st.open_step);
+  out.put(st.last_crossing_s);
+  out.put(st.snapshots_written);
+  out.put(st.beads_initial);
+  out.put(st.wall_time_s);
   flow.save(out);
   exit_line.save(out);
   sim.save_state(out);
@@ -153,7 +163,20 @@ void restore_run(std::string_view bytes, const DischargeSpec& spec, ProtocolStat
   if (in.get_vector<double>() != protocol_signature(spec)) {
     throw dem::CheckpointError("checkpoint was saved by a run with another fill or probes");
   }
-  st = in.get<ProtocolState>();
+  st.phase = in.get<Phase>();
+  st.settle_end = in.get<SettleEnd>();
+  if ((st.phase != Phase::kSettling && st.phase != Phase::kDischarging) ||
+      (st.settle_end != SettleEnd::kEnergyThreshold && st.settle_end != SettleEnd::kTimeLimit)) {
+    dem::StateReader::fail("its protocol phase is unknown");
+  }
+  st.settle_time_s = in.get<double>();
+  st.settle_kinetic_energy_per_bead_erg = in.get<double>();
+  st.t_open_s = in.get<double>();
+  st.open_step = in.get<std::int64_t>();
+  st.last_crossing_s = in.get<double>();
+  st.snapshots_written = in.get<int>();
+  st.beads_initial = in.get<std::int64_t>();
+  st.wall_time_s = in.get<double>();
   flow.restore(in);
   exit_line.restore(in);
   sim.restore_state(in);
@@ -293,7 +316,9 @@ DischargeResult run_discharge(const DischargeSpec& spec, int threads, DischargeO
         if (ordinal > window_first && ordinal <= window_last) windowed.push_back(shifted[k]);
       }
       exit_line.add_crossings(windowed);
-      for (const auto& block : probe.add(shifted)) obs.on_block(block);
+      const auto blocks = probe.add(shifted);
+      for (const auto& block : blocks) obs.on_block(block);
+      if (!blocks.empty()) obs.on_profiles(exit_line.result());
     }
     const std::int64_t above = st.beads_initial + sim.beads_reinjected() - probe.crossings();
     obs.on_progress(

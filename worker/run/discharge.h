@@ -54,6 +54,8 @@ class DischargeObserver {
   virtual void on_progress(const Progress&) {}
   virtual void on_block(const measure::FlowRateBlock&) {}
   virtual void on_crossings(const std::vector<dem::ExitCrossing>&) {}
+  // The exit-line profiles so far, after each measured block.
+  virtual void on_profiles(const measure::ExitProfiles&) {}
   virtual bool cancel_requested() { return false; }
   // Asked between chunks of steps; when it says yes, on_checkpoint gets the run's state.
   virtual bool checkpoint_due() { return false; }
