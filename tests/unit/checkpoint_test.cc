@@ -5,6 +5,7 @@
 
 #include <cstring>
 
+#include "tests/unit/test_beads.h"
 #include "worker/dem/lattice_fill.h"
 #include "worker/dem/simulation.h"
 #include "worker/dem/state_codec.h"
@@ -13,14 +14,7 @@ namespace siloflow {
 namespace {
 
 dem::SimulationConfig hopper() {
-  dem::SimulationConfig config;
-  config.silo.width_cm = 3.0;
-  config.silo.orifice_radius_cm = 0.4;
-  config.silo.hopper_angle_deg = 30.0;
-  config.numerics.reinject = true;
-  config.numerics.removal_depth_over_d = 3.0;  // reinjection within the test's few steps
-  config.seed = 11;
-  return config;
+  return testing::small_reinjecting_hopper(11);
 }
 
 dem::FillSpec fill(int beads) {

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "tests/unit/test_beads.h"
 #include "worker/dem/lattice_fill.h"
 #include "worker/dem/simulation.h"
 
@@ -16,13 +17,7 @@ struct Outcome {
 };
 
 Outcome discharge(int threads) {
-  dem::SimulationConfig config;
-  config.silo.width_cm = 3.0;
-  config.silo.orifice_radius_cm = 0.4;
-  config.silo.hopper_angle_deg = 30.0;
-  config.numerics.reinject = true;
-  config.numerics.removal_depth_over_d = 3.0;  // reinjection within the test's few steps
-  config.seed = 7;
+  const dem::SimulationConfig config = testing::small_reinjecting_hopper(7);
   dem::FillSpec fill;
   fill.bead_count = 700;
   fill.seed = 7;
