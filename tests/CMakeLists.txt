@@ -9,6 +9,7 @@ add_executable(unit_tests
   unit/plate_and_edge_test.cc
   unit/determinism_test.cc
   unit/checkpoint_test.cc
+  unit/numerical_health_test.cc
   unit/flow_rate_probe_test.cc
   unit/profile_fit_test.cc
   unit/exit_line_test.cc

@@ -219,7 +219,6 @@ template <typename T>
 template <typename T>
 struct DriftAccumulator {
   T max_displacement2{}, max_overlap{};
-  decltype(T{} < T{}) outside{};
   Vec3T<T> plate_load{};
 };
 
@@ -227,7 +226,8 @@ template <typename T>
 [[gnu::always_inline]] inline void drift_block(const ContactConstants& c, double dt,
                                                const Domain& dom, const BeadArrays& a,
                                                std::size_t i, DriftAccumulator<T>& acc,
-                                               std::vector<CrossingCandidate>& crossings) {
+                                               std::vector<CrossingCandidate>& crossings,
+                                               std::optional<std::size_t>& first_outside) {
   constexpr int lanes = std::is_same_v<T, double> ? 1 : kLanes;
   const double hk = dom.kick_per_force, hr = dom.kick_per_torque, rad = c.radius_cm;
   const Vec3T<T> f{load_at<T>(a.fx + i), load_at<T>(a.fy + i), load_at<T>(a.fz + i)};
@@ -264,7 +264,11 @@ template <typename T>
   // Written so that NaN fails it.
   const auto inside = and_masks(and_masks(abs_of(r.x) <= dom.x_limit_cm, r.y >= 0.0),
                                 and_masks(r.y <= dom.gap_cm, r.z <= dom.top_cm));
-  acc.outside = or_masks(acc.outside, not_mask(inside));
+  if (!first_outside && any(not_mask(inside))) {
+    for (int k = 0; k < lanes && !first_outside; ++k) {
+      if (!lane(inside, k)) first_outside = i + static_cast<std::size_t>(k);
+    }
+  }
   // Exit-line crossings: rare, so looked at one by one. The start of the step is recovered
   // exactly enough from the drift (z − dt·v) and the kick (v − dt/2·a).
   if (any(r.z <= 0.0)) {
@@ -309,12 +313,13 @@ DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, cons
   DriftAccumulator<Lanes> lanes;
   DriftAccumulator<double> tail;
   std::size_t i = first;
-  for (; i + kLanes <= last; i += kLanes) drift_block(c, dt, domain, beads, i, lanes, crossings);
-  for (; i < last; ++i) drift_block(c, dt, domain, beads, i, tail, crossings);
   DriftOutcome out;
+  for (; i + kLanes <= last; i += kLanes) {
+    drift_block(c, dt, domain, beads, i, lanes, crossings, out.first_outside);
+  }
+  for (; i < last; ++i) drift_block(c, dt, domain, beads, i, tail, crossings, out.first_outside);
   out.max_displacement2 = std::max(simd::max_lane(lanes.max_displacement2), tail.max_displacement2);
   out.max_overlap = std::max(simd::max_lane(lanes.max_overlap), tail.max_overlap);
-  out.outside = any(lanes.outside) || tail.outside;
   for (int k = 0; k < kLanes; ++k) {
     out.plate_load[0] += lanes.plate_load.x[k];
     out.plate_load[1] += lanes.plate_load.y[k];

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "worker/dem/material.h"
@@ -61,10 +62,10 @@ struct CrossingCandidate {
 };
 
 struct DriftOutcome {
-  double max_displacement2 = 0.0;      // since the last rebuild, cm²
-  double max_overlap = 0.0;            // with the plates, cm
-  bool outside = false;                // a bead left the domain or is not finite
-  std::array<double, 3> plate_load{};  // force on the plates, dyn
+  double max_displacement2 = 0.0;            // since the last rebuild, cm²
+  double max_overlap = 0.0;                  // with the plates, cm
+  std::optional<std::size_t> first_outside;  // the first bead out of the domain or not finite
+  std::array<double, 3> plate_load{};        // force on the plates, dyn
 };
 
 // Beads [first, last): the first half-kick and the drift, the motion the contact loops read, and

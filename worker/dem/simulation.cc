@@ -86,13 +86,7 @@ void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
   ts.max_displacement2 = out.max_displacement2;
   ts.plate_overlap = out.max_overlap;
   ts.plate_load = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
-  if (out.outside) {
-    for (std::size_t i = b; i < e && ts.bad_index == kNone; ++i) {
-      if (!(std::fabs(x[i]) <= x_limit && y[i] >= 0.0 && y[i] <= gap_cm && z[i] <= walls_top)) {
-        ts.bad_index = static_cast<std::uint32_t>(i);
-      }
-    }
-  }
+  if (out.first_outside) ts.bad_index = static_cast<std::uint32_t>(*out.first_outside);
   const double t_now = static_cast<double>(step_now) * dt;
   for (const CrossingCandidate& k : ts.candidates) {
     crossed[k.index] = 1;
