@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -36,6 +37,21 @@ const char* state_word(v1::JobState s) {
 
 bool terminal(v1::JobState s) {
   return s >= v1::JOB_STATE_SUCCEEDED;
+}
+
+// Every job the request selects, page after page; the first failed call's status.
+grpc::Status for_each_job(Remote& remote, v1::ListJobsRequest req,
+                          const std::function<void(const v1::Job&)>& visit) {
+  for (;;) {
+    grpc::ClientContext ctx;
+    remote.authorize(ctx);
+    v1::ListJobsResponse resp;
+    const auto status = remote.stub().List(&ctx, req, &resp);
+    if (!status.ok()) return status;
+    for (const auto& j : resp.jobs()) visit(j);
+    if (resp.next_page_token().empty()) return grpc::Status::OK;
+    req.set_page_token(resp.next_page_token());
+  }
 }
 
 }  // namespace
@@ -182,20 +198,12 @@ int watch_sweep(Remote& remote, const std::string& sweep_id, bool json) {
     req.set_page_size(1000);
     std::map<std::string, int> counts;
     int total = 0, bad = 0;
-    for (;;) {
-      grpc::ClientContext ctx;
-      remote.authorize(ctx);
-      v1::ListJobsResponse resp;
-      const auto status = remote.stub().List(&ctx, req, &resp);
-      if (!status.ok()) return remote.report("watch", status);
-      for (const auto& j : resp.jobs()) {
-        ++counts[state_word(j.state())];
-        ++total;
-        bad += j.state() > v1::JOB_STATE_SUCCEEDED;
-      }
-      if (resp.next_page_token().empty()) break;
-      req.set_page_token(resp.next_page_token());
-    }
+    const auto status = for_each_job(remote, req, [&](const v1::Job& j) {
+      ++counts[state_word(j.state())];
+      ++total;
+      bad += j.state() > v1::JOB_STATE_SUCCEEDED;
+    });
+    if (!status.ok()) return remote.report("watch", status);
     if (total == 0) {
       std::fprintf(stderr, "siloflow watch: no jobs in sweep %s\n", sweep_id.c_str());
       return 1;
@@ -327,39 +335,30 @@ int jobs_command(Remote& remote, const std::string& state, bool mine, bool json)
     req.set_owner(user ? user : "");
   }
   nlohmann::json out = nlohmann::json::array();
-  for (;;) {
-    grpc::ClientContext ctx;
-    remote.authorize(ctx);
-    v1::ListJobsResponse resp;
-    const auto status = remote.stub().List(&ctx, req, &resp);
-    if (!status.ok()) return remote.report("jobs", status);
-    for (const auto& j : resp.jobs()) {
-      if (json) {
-        out.push_back({{"job_id", j.job_id()},
-                       {"state", state_word(j.state())},
-                       {"owner", j.owner()},
-                       {"run_id", j.run_id()},
-                       {"sweep_id", j.sweep_id()},
-                       {"orifice_radius_cm", j.spec().orifice_radius_cm()},
-                       {"hopper_angle_deg", j.spec().hopper_angle_deg()},
-                       {"attempts", j.attempts()},
-                       {"checkpoint_sim_time_s", j.checkpoint_sim_time_s()},
-                       {"message", j.message()}});
-      } else {
-        // A job that has checkpointed says how far it could resume from.
-        char saved[48] = "";
-        if (j.checkpoint_step() > 0 && j.state() < v1::JOB_STATE_SUCCEEDED) {
-          std::snprintf(saved, sizeof saved, "  [checkpoint at t = %.3f s]",
-                        j.checkpoint_sim_time_s());
-        }
-        std::printf("%6s %-10s %-10s R = %.3g cm  beta = %g deg  %s%s\n", j.job_id().c_str(),
-                    state_word(j.state()), j.owner().c_str(), j.spec().orifice_radius_cm(),
-                    j.spec().hopper_angle_deg(), j.message().c_str(), saved);
-      }
+  const auto status = for_each_job(remote, req, [&](const v1::Job& j) {
+    if (json) {
+      out.push_back({{"job_id", j.job_id()},
+                     {"state", state_word(j.state())},
+                     {"owner", j.owner()},
+                     {"run_id", j.run_id()},
+                     {"sweep_id", j.sweep_id()},
+                     {"orifice_radius_cm", j.spec().orifice_radius_cm()},
+                     {"hopper_angle_deg", j.spec().hopper_angle_deg()},
+                     {"attempts", j.attempts()},
+                     {"checkpoint_sim_time_s", j.checkpoint_sim_time_s()},
+                     {"message", j.message()}});
+      return;
     }
-    if (resp.next_page_token().empty()) break;
-    req.set_page_token(resp.next_page_token());
-  }
+    // A job that has checkpointed says how far it could resume from.
+    char saved[48] = "";
+    if (j.checkpoint_step() > 0 && j.state() < v1::JOB_STATE_SUCCEEDED) {
+      std::snprintf(saved, sizeof saved, "  [checkpoint at t = %.3f s]", j.checkpoint_sim_time_s());
+    }
+    std::printf("%6s %-10s %-10s R = %.3g cm  beta = %g deg  %s%s\n", j.job_id().c_str(),
+                state_word(j.state()), j.owner().c_str(), j.spec().orifice_radius_cm(),
+                j.spec().hopper_angle_deg(), j.message().c_str(), saved);
+  });
+  if (!status.ok()) return remote.report("jobs", status);
   if (json) std::cout << out.dump(2) << "\n";
   return 0;
 }

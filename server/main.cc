@@ -68,6 +68,12 @@ std::vector<pid_t> start_local_workers(const Options& o, const std::string& addr
   if (!std::filesystem::exists(exe)) {
     exe = (here.parent_path() / "worker" / "siloflow-worker").string();
   }
+  std::vector<std::string> args = {exe, "--server", address, "--threads",
+                                   std::to_string(o.worker_threads)};
+  if (!o.tls_cert.empty()) args.insert(args.end(), {"--tls-ca", o.tls_cert});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
   for (int i = 0; i < o.local_workers; ++i) {
     const pid_t pid = fork();
     if (pid == 0) {
@@ -76,14 +82,7 @@ std::vector<pid_t> start_local_workers(const Options& o, const std::string& addr
       sigemptyset(&none);
       sigprocmask(SIG_SETMASK, &none, nullptr);
       setenv("SILOFLOW_TOKEN", worker_token.c_str(), 1);
-      const std::string threads = std::to_string(o.worker_threads);
-      if (o.tls_cert.empty()) {
-        execl(exe.c_str(), exe.c_str(), "--server", address.c_str(), "--threads", threads.c_str(),
-              static_cast<char*>(nullptr));
-      } else {
-        execl(exe.c_str(), exe.c_str(), "--server", address.c_str(), "--threads", threads.c_str(),
-              "--tls-ca", o.tls_cert.c_str(), static_cast<char*>(nullptr));
-      }
+      execv(exe.c_str(), argv.data());
       std::fprintf(stderr, "siloflowd: cannot start %s: %s\n", exe.c_str(), std::strerror(errno));
       _exit(127);
     }

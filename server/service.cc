@@ -700,7 +700,8 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
       });
       return;
     }
-    s_.executor().post([this, c = chunk_] { apply(c); });
+    // Moved, not copied: a checkpoint chunk can be tens of MB. StartRead refills chunk_.
+    s_.executor().post([this, c = std::move(chunk_)] { apply(c); });
     StartRead(&chunk_);
   }
   void OnDone() override { delete this; }

@@ -119,7 +119,7 @@ class JobRunner : public run::DischargeObserver {
     out->set_step(c.step);
     out->set_sim_time_s(c.sim_time_s);
     out->set_phase(c.phase == run::Phase::kSettling ? "settling" : "discharging");
-    send(chunk);
+    send(std::move(chunk));
   }
 
  private:

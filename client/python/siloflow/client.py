@@ -125,6 +125,16 @@ class Client:
         except grpc.RpcError as e:
             raise self._error(e, what) from None
 
+    def _paged(self, method, request, what, field, convert):
+        """Every item of a listing call (the response's repeated `field`), page after page."""
+        items = []
+        while True:
+            response = self._call(method, request, what)
+            items.extend(convert(item) for item in getattr(response, field))
+            if not response.next_page_token:
+                return items
+            request.page_token = response.next_page_token
+
     def _error(self, e, what):
         code = e.code()
         if code in (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.DEADLINE_EXCEEDED):
@@ -188,13 +198,7 @@ class Client:
             request.state = pb.JobState.Value("JOB_STATE_" + str(state).upper())
         if owner is not None:
             request.owner = owner
-        out = []
-        while True:
-            response = self._call(self._stub.List, request, "jobs")
-            out.extend(job_to_dict(j) for j in response.jobs)
-            if not response.next_page_token:
-                return out
-            request.page_token = response.next_page_token
+        return self._paged(self._stub.List, request, "jobs", "jobs", job_to_dict)
 
     def cancel(self, job_id):
         return job_to_dict(self._call(self._stub.Cancel, pb.JobRef(job_id=str(job_id)), "cancel"))
@@ -209,13 +213,7 @@ class Client:
         match within float noise, so radius="1cm" finds 1.0 and 0.9999999."""
         request = self._query(beta, radius, gap, wall_friction, state, owner)
         request.page_size = 1000
-        rows = []
-        while True:
-            response = self._call(self._stub.QueryRuns, request, "runs")
-            rows.extend(to_dict(r) for r in response.runs)
-            if not response.next_page_token:
-                return rows
-            request.page_token = response.next_page_token
+        return self._paged(self._stub.QueryRuns, request, "runs", "runs", to_dict)
 
     def run(self, run_id):
         """One run whole: its summary, with the report (every parameter, the flow-rate blocks,
