@@ -19,6 +19,9 @@
 #define SILOFLOW_KERNEL
 #endif
 
+#ifndef SILOFLOW_IN_FLIGHT
+#define SILOFLOW_IN_FLIGHT 4
+#endif
 namespace siloflow::dem {
 
 using simd::kLanes;
@@ -39,18 +42,11 @@ std::size_t PairArrays::bytes() const {
 
 namespace {
 
-[[gnu::always_inline]] inline Vec3T<Lanes> select3(simd::Mask m, Vec3T<Lanes> a, Vec3T<Lanes> b) {
-  return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
-}
-
-[[gnu::always_inline]] inline Vec3T<Lanes> load3(const std::array<double*, 3>& a, std::size_t at) {
-  return {simd::load(a[0] + at), simd::load(a[1] + at), simd::load(a[2] + at)};
-}
-
-[[gnu::always_inline]] inline void store3(const std::array<double*, 3>& a, std::size_t at,
-                                          Vec3T<Lanes> v) {
-  simd::store(a[0] + at, v.x), simd::store(a[1] + at, v.y), simd::store(a[2] + at, v.z);
-}
+// Blocks of kLanes pairs computed in lockstep (simd::Pack). A block's contact law is one chain of
+// some 200 cycles of dependent latency (two square roots, two divisions); four chains interleaved
+// keep the floating-point units busy: 59.9 → 49.0 ns per particle-step on the standard bed (two:
+// 53.3, six: 54.2, eight: 57.0, where registers run out).
+constexpr int kBlocksInFlight = 4;
 
 struct Gathered {
   Vec3T<Lanes> r, v, w;
@@ -73,7 +69,57 @@ struct Gathered {
           {c1[2], c1[3], simd::gather(m, index, &MotionState::wz)}};
 }
 
-// kLanes pairs: owners and partners by index, springs and outputs at `at` in the arrays.
+template <int N>
+using Pack = simd::Pack<N>;
+
+template <int N>
+[[gnu::always_inline]] inline Vec3T<Pack<N>> select3(simd::PackMask<N> m, Vec3T<Pack<N>> a,
+                                                     Vec3T<Pack<N>> b) {
+  return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
+}
+
+template <int N>
+[[gnu::always_inline]] inline Vec3T<Pack<N>> load3(const std::array<double*, 3>& a,
+                                                   std::size_t at) {
+  Vec3T<Pack<N>> v;
+  for (int k = 0; k < N; ++k) {
+    const std::size_t o = at + static_cast<std::size_t>(k * kLanes);
+    v.x.v[k] = simd::load(a[0] + o), v.y.v[k] = simd::load(a[1] + o),
+    v.z.v[k] = simd::load(a[2] + o);
+  }
+  return v;
+}
+
+template <int N>
+[[gnu::always_inline]] inline void store3(const std::array<double*, 3>& a, std::size_t at,
+                                          Vec3T<Pack<N>> v) {
+  for (int k = 0; k < N; ++k) {
+    const std::size_t o = at + static_cast<std::size_t>(k * kLanes);
+    simd::store(a[0] + o, v.x.v[k]), simd::store(a[1] + o, v.y.v[k]),
+        simd::store(a[2] + o, v.z.v[k]);
+  }
+}
+
+template <int N>
+struct GatheredPack {
+  Vec3T<Pack<N>> r, v, w;
+};
+
+template <int N>
+[[gnu::always_inline]] inline GatheredPack<N> gather(const MotionState* m,
+                                                     const std::uint32_t* index) {
+  GatheredPack<N> g;
+  for (int k = 0; k < N; ++k) {
+    const Gathered one = gather(m, index + k * kLanes);
+    g.r.x.v[k] = one.r.x, g.r.y.v[k] = one.r.y, g.r.z.v[k] = one.r.z;
+    g.v.x.v[k] = one.v.x, g.v.y.v[k] = one.v.y, g.v.z.v[k] = one.v.z;
+    g.w.x.v[k] = one.w.x, g.w.y.v[k] = one.w.y, g.w.z.v[k] = one.w.z;
+  }
+  return g;
+}
+
+// N × kLanes pairs: owners and partners by index, springs and outputs at `at` in the arrays.
+template <int N>
 [[gnu::always_inline]] inline void pair_block(const ContactConstants& c, double dt,
                                               const MotionState* motion, const std::uint32_t* owner,
                                               const std::uint32_t* partner,
@@ -81,23 +127,27 @@ struct Gathered {
                                               const std::array<double*, 3>& force,
                                               const std::array<double*, 3>& torque, std::size_t at,
                                               Lanes& max_overlap) {
+  using T = Pack<N>;
   const double d = c.diameter_cm, rad = c.radius_cm;
-  const Gathered i = gather(motion, owner), j = gather(motion, partner);
-  const Vec3T<Lanes> dr = i.r - j.r;
-  const Lanes r2 = dot(dr, dr);
+  const GatheredPack<N> i = gather<N>(motion, owner), j = gather<N>(motion, partner);
+  const Vec3T<T> dr = i.r - j.r;
+  const T r2 = dot(dr, dr);
   const auto contact = r2 < d * d;
-  const Lanes r = sqrt_of(select(contact, r2, simd::splat(d * d)));
-  const Vec3T<Lanes> n = (1.0 / r) * dr;
-  const Lanes overlap = d - r;
-  const Vec3T<Lanes> v = (i.v - j.v) - rad * cross(i.w + j.w, n);
-  Vec3T<Lanes> s = load3(spring, at);
-  const ContactForceT<Lanes> f = contact_force(c, n, overlap, v, s, c.friction, dt);
-  const Vec3T<Lanes> t = rad * cross(f.tangential, n);
-  const Vec3T<Lanes> none{};
-  store3(spring, at, select3(contact, s, none));
-  store3(force, at, select3(contact, f.force, none));
-  store3(torque, at, select3(contact, t, none));
-  max_overlap = max_of(max_overlap, select(contact, overlap, Lanes{}));
+  T d2;
+  for (int k = 0; k < N; ++k) d2.v[k] = simd::splat(d * d);
+  const T r = sqrt_of(select(contact, r2, d2));
+  const Vec3T<T> n = (1.0 / r) * dr;
+  const T overlap = d - r;
+  const Vec3T<T> v = (i.v - j.v) - rad * cross(i.w + j.w, n);
+  Vec3T<T> s = load3<N>(spring, at);
+  const ContactForceT<T> f = contact_force(c, n, overlap, v, s, c.friction, dt);
+  const Vec3T<T> t = rad * cross(f.tangential, n);
+  const Vec3T<T> none{};
+  store3<N>(spring, at, select3(contact, s, none));
+  store3<N>(force, at, select3(contact, f.force, none));
+  store3<N>(torque, at, select3(contact, t, none));
+  const T o = select(contact, overlap, T{});
+  for (int k = 0; k < N; ++k) max_overlap = max_of(max_overlap, o.v[k]);
 }
 
 // The last, partial block of a loop: the missing lanes repeat the last element and are not
@@ -127,8 +177,12 @@ double pair_forces(const ContactConstants& constants, double dt, const MotionSta
   const std::uint32_t* partner = pairs.partner.data();
   Lanes max_overlap{};
   std::size_t p = first;
+  for (; p + kBlocksInFlight * kLanes <= last; p += kBlocksInFlight * kLanes) {
+    pair_block<kBlocksInFlight>(c, dt, motion, owner + p, partner + p, spring, force, torque, p,
+                                max_overlap);
+  }
   for (; p + kLanes <= last; p += kLanes) {
-    pair_block(c, dt, motion, owner + p, partner + p, spring, force, torque, p, max_overlap);
+    pair_block<1>(c, dt, motion, owner + p, partner + p, spring, force, torque, p, max_overlap);
   }
   if (p < last) {
     Tail<3> tail;
@@ -138,8 +192,8 @@ double pair_forces(const ContactConstants& constants, double dt, const MotionSta
       tail.index[0][k] = owner[q], tail.index[1][k] = partner[q];
       for (int a = 0; a < 3; ++a) tail.buffer[0][a][k] = spring[a][q];
     }
-    pair_block(c, dt, motion, tail.index[0], tail.index[1], tail.lanes(0), tail.lanes(1),
-               tail.lanes(2), 0, max_overlap);
+    pair_block<1>(c, dt, motion, tail.index[0], tail.index[1], tail.lanes(0), tail.lanes(1),
+                  tail.lanes(2), 0, max_overlap);
     for (std::size_t k = 0; k < count; ++k) {
       for (int a = 0; a < 3; ++a) {
         spring[a][p + k] = tail.buffer[0][a][k];

@@ -61,6 +61,67 @@ template <typename Record>
   return m;
 }
 
+// N blocks of lanes in lockstep, operation by operation: the contact law is one long chain of
+// dependent square roots, divisions and products, and interleaving independent chains in the
+// instruction stream lets the core overlap their latencies.
+template <int N>
+struct Pack {
+  Lanes v[N];
+};
+template <int N>
+struct PackMask {
+  Mask v[N];
+};
+
+#define SILOFLOW_PACK_BINARY(op)                                            \
+  template <int N>                                                          \
+  [[gnu::always_inline]] inline Pack<N> operator op(Pack<N> a, Pack<N> b) { \
+    Pack<N> r;                                                              \
+    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];                  \
+    return r;                                                               \
+  }                                                                         \
+  template <int N>                                                          \
+  [[gnu::always_inline]] inline Pack<N> operator op(double a, Pack<N> b) {  \
+    Pack<N> r;                                                              \
+    for (int k = 0; k < N; ++k) r.v[k] = a op b.v[k];                       \
+    return r;                                                               \
+  }                                                                         \
+  template <int N>                                                          \
+  [[gnu::always_inline]] inline Pack<N> operator op(Pack<N> a, double b) {  \
+    Pack<N> r;                                                              \
+    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b;                       \
+    return r;                                                               \
+  }
+SILOFLOW_PACK_BINARY(+)
+SILOFLOW_PACK_BINARY(-)
+SILOFLOW_PACK_BINARY(*)
+SILOFLOW_PACK_BINARY(/)
+#undef SILOFLOW_PACK_BINARY
+
+#define SILOFLOW_PACK_COMPARE(op)                                               \
+  template <int N>                                                              \
+  [[gnu::always_inline]] inline PackMask<N> operator op(Pack<N> a, Pack<N> b) { \
+    PackMask<N> r;                                                              \
+    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];                      \
+    return r;                                                                   \
+  }                                                                             \
+  template <int N>                                                              \
+  [[gnu::always_inline]] inline PackMask<N> operator op(Pack<N> a, double b) {  \
+    PackMask<N> r;                                                              \
+    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b;                           \
+    return r;                                                                   \
+  }
+SILOFLOW_PACK_COMPARE(<)
+SILOFLOW_PACK_COMPARE(>)
+#undef SILOFLOW_PACK_COMPARE
+
+template <int N>
+[[gnu::always_inline]] inline Pack<N> operator-(Pack<N> a) {
+  Pack<N> r;
+  for (int k = 0; k < N; ++k) r.v[k] = -a.v[k];
+  return r;
+}
+
 }  // namespace simd
 
 // Beside the scalar forms (vec3.h), where the kernels' templates find them.
@@ -74,6 +135,26 @@ template <typename Record>
 [[gnu::always_inline]] inline simd::Lanes sqrt_of(simd::Lanes a) {
   simd::Lanes r;
   for (int k = 0; k < simd::kLanes; ++k) r[k] = std::sqrt(a[k]);
+  return r;
+}
+
+template <int N>
+[[gnu::always_inline]] inline simd::Pack<N> select(simd::PackMask<N> condition, simd::Pack<N> a,
+                                                   simd::Pack<N> b) {
+  simd::Pack<N> r;
+  for (int k = 0; k < N; ++k) r.v[k] = select(condition.v[k], a.v[k], b.v[k]);
+  return r;
+}
+template <int N>
+[[gnu::always_inline]] inline simd::Pack<N> max_of(simd::Pack<N> a, simd::Pack<N> b) {
+  simd::Pack<N> r;
+  for (int k = 0; k < N; ++k) r.v[k] = max_of(a.v[k], b.v[k]);
+  return r;
+}
+template <int N>
+[[gnu::always_inline]] inline simd::Pack<N> sqrt_of(simd::Pack<N> a) {
+  simd::Pack<N> r;
+  for (int k = 0; k < N; ++k) r.v[k] = sqrt_of(a.v[k]);
   return r;
 }
 
