@@ -30,14 +30,33 @@ using simd::Lanes;
 void PairArrays::resize(std::size_t pairs) {
   owner.resize(pairs);
   partner.resize(pairs);
-  for (auto* group : {&spring, &force, &torque}) {
-    for (auto& a : *group) a.resize(pairs);
-  }
+  for (auto& a : spring) a.resize(pairs);
+  load.resize(pairs + 1);
+  load[pairs] = PairLoad{};
 }
 
 std::size_t PairArrays::bytes() const {
   return (owner.capacity() + partner.capacity()) * sizeof(std::uint32_t) +
-         9 * spring[0].capacity() * sizeof(double);
+         3 * spring[0].capacity() * sizeof(double) + load.capacity() * sizeof(PairLoad);
+}
+
+void IncidenceTable::build(const PairArrays& pairs, std::size_t beads) {
+  const std::size_t np = pairs.size();
+  std::vector<std::uint32_t> count(beads, 0);
+  for (std::size_t p = 0; p < np; ++p) ++count[pairs.owner[p]], ++count[pairs.partner[p]];
+  width = 0;
+  for (const std::uint32_t k : count) width = std::max<std::size_t>(width, k);
+  entry.assign(beads * width, static_cast<std::uint32_t>(2 * np));
+  std::fill(count.begin(), count.end(), 0);
+  // Owned pairs first (they come in pair order, by owner), then the partnered ones in pair order.
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::uint32_t i = pairs.owner[p];
+    entry[i * width + count[i]++] = static_cast<std::uint32_t>(2 * p);
+  }
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::uint32_t j = pairs.partner[p];
+    entry[j * width + count[j]++] = static_cast<std::uint32_t>(2 * p + 1);
+  }
 }
 
 namespace {
@@ -123,10 +142,8 @@ template <int N>
 [[gnu::always_inline]] inline void pair_block(const ContactConstants& c, double dt,
                                               const MotionState* motion, const std::uint32_t* owner,
                                               const std::uint32_t* partner,
-                                              const std::array<double*, 3>& spring,
-                                              const std::array<double*, 3>& force,
-                                              const std::array<double*, 3>& torque, std::size_t at,
-                                              Lanes& max_overlap) {
+                                              const std::array<double*, 3>& spring, PairLoad* load,
+                                              std::size_t at, Lanes& max_overlap) {
   using T = Pack<N>;
   const double d = c.diameter_cm, rad = c.radius_cm;
   const GatheredPack<N> i = gather<N>(motion, owner), j = gather<N>(motion, partner);
@@ -144,19 +161,31 @@ template <int N>
   const Vec3T<T> t = rad * cross(f.tangential, n);
   const Vec3T<T> none{};
   store3<N>(spring, at, select3(contact, s, none));
-  store3<N>(force, at, select3(contact, f.force, none));
-  store3<N>(torque, at, select3(contact, t, none));
+  const Vec3T<T> force = select3(contact, f.force, none), torque = select3(contact, t, none);
+  for (int k = 0; k < N; ++k) {
+    // Lanes to records: the transposes of (force, 0) and (torque, 0).
+    const Lanes zero{};
+    const Lanes fc[kLanes] = {force.x.v[k], force.y.v[k], force.z.v[k], zero};
+    const Lanes tc[kLanes] = {torque.x.v[k], torque.y.v[k], torque.z.v[k], zero};
+    Lanes fr[kLanes], tr[kLanes];
+    simd::transpose(fc, fr);
+    simd::transpose(tc, tr);
+    PairLoad* out = load + at + static_cast<std::size_t>(k * kLanes);
+    for (int q = 0; q < kLanes; ++q) {
+      simd::store(out[q].force, fr[q]);
+      simd::store(out[q].torque, tr[q]);
+    }
+  }
   const T o = select(contact, overlap, T{});
   for (int k = 0; k < N; ++k) max_overlap = max_of(max_overlap, o.v[k]);
 }
 
-// The last, partial block of a loop: the missing lanes repeat the last element and are not
+// The last, partial block of the pair loop: the missing lanes repeat the last pair and are not
 // written back.
-template <std::size_t Arrays>
-struct Tail {
-  std::uint32_t index[2][kLanes];
-  double buffer[Arrays][3][kLanes];
-  std::array<double*, 3> lanes(std::size_t a) { return {buffer[a][0], buffer[a][1], buffer[a][2]}; }
+struct PairTail {
+  std::uint32_t owner[kLanes], partner[kLanes];
+  double spring[3][kLanes];
+  PairLoad load[kLanes];
 };
 
 }  // namespace
@@ -169,37 +198,31 @@ double pair_forces(const ContactConstants& constants, double dt, const MotionSta
   const ContactConstants c = constants;
   const std::array<double*, 3> spring{pairs.spring[0].data(), pairs.spring[1].data(),
                                       pairs.spring[2].data()};
-  const std::array<double*, 3> force{pairs.force[0].data(), pairs.force[1].data(),
-                                     pairs.force[2].data()};
-  const std::array<double*, 3> torque{pairs.torque[0].data(), pairs.torque[1].data(),
-                                      pairs.torque[2].data()};
+  PairLoad* load = pairs.load.data();
   const std::uint32_t* owner = pairs.owner.data();
   const std::uint32_t* partner = pairs.partner.data();
   Lanes max_overlap{};
   std::size_t p = first;
   for (; p + kBlocksInFlight * kLanes <= last; p += kBlocksInFlight * kLanes) {
-    pair_block<kBlocksInFlight>(c, dt, motion, owner + p, partner + p, spring, force, torque, p,
+    pair_block<kBlocksInFlight>(c, dt, motion, owner + p, partner + p, spring, load, p,
                                 max_overlap);
   }
   for (; p + kLanes <= last; p += kLanes) {
-    pair_block<1>(c, dt, motion, owner + p, partner + p, spring, force, torque, p, max_overlap);
+    pair_block<1>(c, dt, motion, owner + p, partner + p, spring, load, p, max_overlap);
   }
   if (p < last) {
-    Tail<3> tail;
+    PairTail tail;
     const std::size_t count = last - p;
     for (std::size_t k = 0; k < static_cast<std::size_t>(kLanes); ++k) {
       const std::size_t q = p + std::min(k, count - 1);
-      tail.index[0][k] = owner[q], tail.index[1][k] = partner[q];
-      for (int a = 0; a < 3; ++a) tail.buffer[0][a][k] = spring[a][q];
+      tail.owner[k] = owner[q], tail.partner[k] = partner[q];
+      for (int a = 0; a < 3; ++a) tail.spring[a][k] = spring[a][q];
     }
-    pair_block<1>(c, dt, motion, tail.index[0], tail.index[1], tail.lanes(0), tail.lanes(1),
-                  tail.lanes(2), 0, max_overlap);
+    pair_block<1>(c, dt, motion, tail.owner, tail.partner,
+                  {tail.spring[0], tail.spring[1], tail.spring[2]}, tail.load, 0, max_overlap);
     for (std::size_t k = 0; k < count; ++k) {
-      for (int a = 0; a < 3; ++a) {
-        spring[a][p + k] = tail.buffer[0][a][k];
-        force[a][p + k] = tail.buffer[1][a][k];
-        torque[a][p + k] = tail.buffer[2][a][k];
-      }
+      for (int a = 0; a < 3; ++a) spring[a][p + k] = tail.spring[a][k];
+      load[p + k] = tail.load[k];
     }
   }
   return simd::max_lane(max_overlap);
@@ -383,6 +406,72 @@ DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, cons
   out.plate_load[1] += tail.plate_load.y;
   out.plate_load[2] += tail.plate_load.z;
   return out;
+}
+
+namespace {
+
+// One bead's pair loads, summed in its incidence order, as the rows (force, 0) and (torque, 0).
+struct PairSum {
+  Lanes force{}, torque{};
+};
+
+[[gnu::always_inline]] inline void add_incidence(PairSum& sum, const PairLoad* load,
+                                                 std::uint32_t entry) {
+  const PairLoad& l = load[entry >> 1];
+  // The partner's force is the owner's, negated: the entry's low bit moved to the sign bits.
+  const simd::Mask sign = simd::Mask{} + static_cast<std::int64_t>(std::uint64_t{entry} << 63);
+  sum.force += reinterpret_cast<Lanes>(reinterpret_cast<simd::Mask>(simd::load(l.force)) ^ sign);
+  sum.torque += simd::load(l.torque);
+}
+
+}  // namespace
+
+SILOFLOW_KERNEL
+void second_half_kick(const KickArrays& a, const PairArrays& pairs,
+                      const IncidenceTable& incidences, double hk, double hr, double weight,
+                      std::size_t first, std::size_t last) {
+  const PairLoad* load = pairs.load.data();
+  const std::size_t width = incidences.width;
+  const std::uint32_t* entry = incidences.entry.data();
+  std::size_t i = first;
+  for (; i + kLanes <= last; i += kLanes) {
+    // Four beads' sums side by side: eight independent chains of additions.
+    PairSum sum[kLanes];
+    for (std::size_t k = 0; k < width; ++k) {
+      for (int b = 0; b < kLanes; ++b) {
+        add_incidence(sum[b], load, entry[(i + static_cast<std::size_t>(b)) * width + k]);
+      }
+    }
+    const Lanes fr[kLanes] = {sum[0].force, sum[1].force, sum[2].force, sum[3].force};
+    const Lanes tr[kLanes] = {sum[0].torque, sum[1].torque, sum[2].torque, sum[3].torque};
+    Lanes f[kLanes], t[kLanes];
+    simd::transpose(fr, f);
+    simd::transpose(tr, t);
+    const Lanes f0 = simd::load(a.fx + i) + f[0], f1 = simd::load(a.fy + i) + f[1];
+    const Lanes f2 = (simd::load(a.fz + i) + f[2]) - weight;
+    const Lanes t0 = simd::load(a.tx + i) + t[0], t1 = simd::load(a.ty + i) + t[1];
+    const Lanes t2 = simd::load(a.tz + i) + t[2];
+    simd::store(a.fx + i, f0), simd::store(a.fy + i, f1), simd::store(a.fz + i, f2);
+    simd::store(a.tx + i, t0), simd::store(a.ty + i, t1), simd::store(a.tz + i, t2);
+    simd::store(a.vx + i, simd::load(a.vx + i) + hk * f0);
+    simd::store(a.vy + i, simd::load(a.vy + i) + hk * f1);
+    simd::store(a.vz + i, simd::load(a.vz + i) + hk * f2);
+    simd::store(a.wx + i, simd::load(a.wx + i) + hr * t0);
+    simd::store(a.wy + i, simd::load(a.wy + i) + hr * t1);
+    simd::store(a.wz + i, simd::load(a.wz + i) + hr * t2);
+  }
+  for (; i < last; ++i) {
+    PairSum sum;
+    for (std::size_t k = 0; k < width; ++k) add_incidence(sum, load, entry[i * width + k]);
+    const double f0 = a.fx[i] + sum.force[0], f1 = a.fy[i] + sum.force[1];
+    const double f2 = (a.fz[i] + sum.force[2]) - weight;
+    const double t0 = a.tx[i] + sum.torque[0], t1 = a.ty[i] + sum.torque[1];
+    const double t2 = a.tz[i] + sum.torque[2];
+    a.fx[i] = f0, a.fy[i] = f1, a.fz[i] = f2;
+    a.tx[i] = t0, a.ty[i] = t1, a.tz[i] = t2;
+    a.vx[i] += hk * f0, a.vy[i] += hk * f1, a.vz[i] += hk * f2;
+    a.wx[i] += hr * t0, a.wy[i] += hr * t1, a.wz[i] += hr * t2;
+  }
 }
 
 }  // namespace siloflow::dem

@@ -20,15 +20,34 @@ struct MotionState {
   double x, y, z, vx, vy, vz, wx, wy, wz;
 };
 
+// What a pair put on its owner in the last step, as two four-wide rows (the fourth lanes are
+// zero): a bead's sum over its pairs then takes two loads per pair. The partner takes −force and
+// the same torque (equal spheres).
+struct alignas(64) PairLoad {
+  double force[4];
+  double torque[4];
+};
+
 // The half list's pairs (owner < partner in the sort order), structure of arrays: each pair's
-// tangential spring, and the force and torque it put on its owner in the last step (the partner
-// takes −force and the same torque).
+// tangential spring and its last load. `load` has one record more than there are pairs, always
+// zero, for the padding of the incidence table.
 struct PairArrays {
   std::vector<std::uint32_t> owner, partner;
-  std::array<std::vector<double>, 3> spring, force, torque;
+  std::array<std::vector<double>, 3> spring;
+  std::vector<PairLoad> load;
   std::size_t size() const { return partner.size(); }
   void resize(std::size_t pairs);
   std::size_t bytes() const;
+};
+
+// Each bead's pairs, `width` entries per bead: 2p for a pair p it owns, 2p + 1 for one it is the
+// partner of, padded with the zero record (2 × pairs). Fixed-width rows keep the loop that sums
+// them free of data-dependent exits.
+struct IncidenceTable {
+  std::vector<std::uint32_t> entry;
+  std::size_t width = 0;
+  void build(const PairArrays& pairs, std::size_t beads);
+  std::size_t bytes() const { return entry.capacity() * sizeof(std::uint32_t); }
 };
 
 // Pairs [first, last): forces, torques and springs written to `pairs`. Returns the largest
@@ -74,5 +93,19 @@ struct DriftOutcome {
 DriftOutcome drift_and_plates(const ContactConstants& c, double dt, const Domain& domain,
                               const BeadArrays& beads, std::size_t first, std::size_t last,
                               std::vector<CrossingCandidate>& crossings);
+
+// The beads as the second half of a step reads and writes them.
+struct KickArrays {
+  double *vx, *vy, *vz, *wx, *wy, *wz;
+  // In: the plates' and walls' force and torque; out: the step's total.
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+};
+
+// Beads [first, last): each bead's pair loads summed in its incidence order, added to its plate and
+// wall loads and its weight (dyn), and the second half-kick (dt/2m, dt/2I).
+void second_half_kick(const KickArrays& beads, const PairArrays& pairs,
+                      const IncidenceTable& incidences, double kick_per_force,
+                      double kick_per_torque, double weight_dyn, std::size_t first,
+                      std::size_t last);
 
 }  // namespace siloflow::dem

@@ -53,7 +53,6 @@ void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
     }
   }
   pair_offset.assign(n + 1, 0);
-  rev_offset.assign(n + 1, 0);
 }
 
 void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
@@ -158,36 +157,11 @@ void Simulation::Impl::finish_step(int tid) {
   const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia;
   const double weight = c.mass_g * kGravity_cm_s2;
   const std::size_t b = begin(tid), e = end(tid);
-  const double* __restrict PF0 = pairs.force[0].data();
-  const double* __restrict PF1 = pairs.force[1].data();
-  const double* __restrict PF2 = pairs.force[2].data();
-  const double* __restrict PT0 = pairs.torque[0].data();
-  const double* __restrict PT1 = pairs.torque[1].data();
-  const double* __restrict PT2 = pairs.torque[2].data();
-  for (std::size_t i = b; i < e; ++i) {
-    // Plates and walls, the bead's own pairs, then the pairs it is the partner of: always the same
-    // order, whatever the thread count.
-    double f0 = fx[i], f1 = fy[i], f2 = fz[i], t0 = tx[i], t1 = ty[i], t2 = tz[i];
-    for (std::uint32_t p = pair_offset[i], pe = pair_offset[i + 1]; p < pe; ++p) {
-      f0 += PF0[p], f1 += PF1[p], f2 += PF2[p];
-      t0 += PT0[p], t1 += PT1[p], t2 += PT2[p];
-    }
-    // Newton's third law; the torques of equal spheres on each other are equal.
-    for (std::uint32_t q = rev_offset[i], qe = rev_offset[i + 1]; q < qe; ++q) {
-      const std::uint32_t p = rev_pair[q];
-      f0 -= PF0[p], f1 -= PF1[p], f2 -= PF2[p];
-      t0 += PT0[p], t1 += PT1[p], t2 += PT2[p];
-    }
-    f2 -= weight;
-    fx[i] = f0, fy[i] = f1, fz[i] = f2;
-    tx[i] = t0, ty[i] = t1, tz[i] = t2;
-    vx[i] += hk * f0;
-    vy[i] += hk * f1;
-    vz[i] += hk * f2;
-    wx[i] += hr * t0;
-    wy[i] += hr * t1;
-    wz[i] += hr * t2;
-  }
+  // Plates and walls, then the bead's pairs in its incidence order: always the same order,
+  // whatever the thread count.
+  const KickArrays beads{vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data(),
+                         fx.data(), fy.data(), fz.data(), tx.data(), ty.data(), tz.data()};
+  second_half_kick(beads, pairs, incidences, hk, hr, weight, b, e);
   // Complete this thread's crossings: the exact crossing time for a constant acceleration over the
   // step, and the velocity and position there (exact for free fall).
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
@@ -272,7 +246,7 @@ void Simulation::Impl::rebuild(int tid) {
   rebuild_fill(tid);
   team.barrier();
   if (tid == 0) {
-    rebuild_reverse();
+    incidences.build(pairs, n);
     rebuild_needed = false;
     walls_changed = false;
     ++rebuilds;
@@ -502,17 +476,6 @@ void Simulation::Impl::wall_candidates(std::size_t i, bool keep_history) {
   }
 }
 
-void Simulation::Impl::rebuild_reverse() {
-  rev_offset.assign(n + 1, 0);
-  const std::vector<std::uint32_t>& partner = pairs.partner;
-  const std::size_t np = partner.size();
-  for (std::size_t p = 0; p < np; ++p) ++rev_offset[partner[p] + 1];
-  for (std::size_t i = 0; i < n; ++i) rev_offset[i + 1] += rev_offset[i];
-  rev_pair.resize(np);
-  std::vector<std::uint32_t> fill(rev_offset.begin(), rev_offset.end() - 1);
-  for (std::size_t p = 0; p < np; ++p) rev_pair[fill[partner[p]]++] = static_cast<std::uint32_t>(p);
-}
-
 // --- the public face -------------------------------------------------------------------------
 
 Simulation::Simulation(const SimulationConfig& config, const std::vector<BeadState>& beads,
@@ -676,8 +639,8 @@ std::size_t Simulation::memory_bytes() const {
   auto add = [&](const auto& v) { bytes += v.capacity() * sizeof(v[0]); };
   for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) add(*f);
   add(s.id), add(s.crossed), add(s.wall_seg), add(s.wall_xi);
-  add(s.pair_offset), add(s.rev_offset), add(s.rev_pair);
-  bytes += s.pairs.bytes();
+  add(s.pair_offset);
+  bytes += s.pairs.bytes() + s.incidences.bytes();
   add(s.motion);
   add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);
   add(s.hist_offset), add(s.hist_partner), add(s.hist_xi);

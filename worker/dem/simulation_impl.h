@@ -87,11 +87,11 @@ struct Simulation::Impl {
   std::vector<double> wall_xi;                          // n × detail::kWallSlots × 3
   std::vector<double> plate_sx, plate_sy, plate_sz;     // the spring of the plate contact
 
-  // Half neighbour list (CSR by owner) with each pair's spring and its last force and torque.
+  // Half neighbour list (CSR by owner) with each pair's spring and its last force and torque,
+  // and each bead's pairs, owned or partnered.
   std::vector<std::uint32_t> pair_offset;
   PairArrays pairs;
-  // For each bead, the pairs in which it is the partner, in pair order.
-  std::vector<std::uint32_t> rev_offset, rev_pair;
+  IncidenceTable incidences;
 
   // Rebuild scratch.
   std::vector<std::uint32_t> order, old_to_new, cell_of, cell_start, counts;
@@ -127,7 +127,6 @@ struct Simulation::Impl {
   void for_each_half_neighbour(std::size_t i, Visit visit) const;
   void rebuild_count(int tid);
   void rebuild_fill(int tid);
-  void rebuild_reverse();  // serial
   void reinject_bead(std::uint32_t i);
   void wall_candidates(std::size_t i, bool keep_history);
   [[noreturn]] void fail_bad_bead(std::uint32_t index) const;
