@@ -35,16 +35,17 @@ template <typename T>
   // Accumulate the tangential displacement and keep it in the current tangent plane.
   Vec3T<T> s = xi + dt * vt;
   s = s - dot(s, n) * n;
-  const Vec3T<T> ft = -c.kt_g_s2 * s - c.gamma_t_g_s * vt;
+  const Vec3T<T> damping = c.gamma_t_g_s * vt;
+  const Vec3T<T> ft = -c.kt_g_s2 * s - damping;
   const T ft2 = dot(ft, ft);
   const T limit = mu * fn;
-  // Sliding: scale the force to the Coulomb limit and the spring to match it.
+  // Sliding: scale the force to the Coulomb limit and set the spring to what gives that force,
+  // −k_s ξ − γ_s v_t = F_t.
   const auto sliding = ft2 > limit * limit;
   const T scale = select(sliding, limit / sqrt_of(ft2), one);
-  const double g = c.gamma_t_g_s / c.kt_g_s2;
-  const Vec3T<T> slid = scale * (s + g * vt) - g * vt;
-  xi = {select(sliding, slid.x, s.x), select(sliding, slid.y, s.y), select(sliding, slid.z, s.z)};
   const Vec3T<T> f_t = scale * ft;
+  const Vec3T<T> slid = (-1.0 / c.kt_g_s2) * (f_t + damping);
+  xi = {select(sliding, slid.x, s.x), select(sliding, slid.y, s.y), select(sliding, slid.z, s.z)};
   return {fn * n + f_t, f_t};
 }
 

@@ -155,10 +155,11 @@ template <int N>
   const T r = sqrt_of(select(contact, r2, d2));
   const Vec3T<T> n = (1.0 / r) * dr;
   const T overlap = d - r;
-  const Vec3T<T> v = (i.v - j.v) - rad * cross(i.w + j.w, n);
+  const Vec3T<T> rn = rad * n;  // the contact point is at −rn from i and at +rn from j
+  const Vec3T<T> v = (i.v - j.v) - cross(i.w + j.w, rn);
   Vec3T<T> s = load3<N>(spring, at);
   const ContactForceT<T> f = contact_force(c, n, overlap, v, s, c.friction, dt);
-  const Vec3T<T> t = rad * cross(f.tangential, n);
+  const Vec3T<T> t = cross(f.tangential, rn);
   const Vec3T<T> none{};
   store3<N>(spring, at, select3(contact, s, none));
   const Vec3T<T> force = select3(contact, f.force, none), torque = select3(contact, t, none);
