@@ -1,5 +1,6 @@
 // The same seed gives bitwise-identical trajectories with 1 and 2 threads (a result must never
-// depend on how many cores ran it).
+// depend on how many cores ran it), and whether the steps are taken in one call or one by one
+// (inside a call each pass over the beads finishes a step and starts the next).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -16,7 +17,7 @@ struct Outcome {
   std::vector<dem::ExitCrossing> crossings;
 };
 
-Outcome discharge(int threads) {
+Outcome discharge(int threads, std::int64_t chunk_steps = 3000) {
   const dem::SimulationConfig config = testing::small_reinjecting_hopper(7);
   dem::FillSpec fill;
   fill.bead_count = 700;
@@ -25,8 +26,8 @@ Outcome discharge(int threads) {
   sim.advance(6000);
   sim.set_orifice_open(true);
   Outcome out;
-  for (int chunk = 0; chunk < 6; ++chunk) {
-    sim.advance(3000);
+  for (std::int64_t done = 0; done < 18000; done += chunk_steps) {
+    sim.advance(chunk_steps);
     const auto c = sim.take_crossings();
     out.crossings.insert(out.crossings.end(), c.begin(), c.end());
   }
@@ -34,8 +35,7 @@ Outcome discharge(int threads) {
   return out;
 }
 
-TEST(Determinism, OneAndTwoThreadsGiveBitwiseIdenticalStates) {
-  const Outcome one = discharge(1), two = discharge(2);
+void expect_identical(const Outcome& one, const Outcome& two) {
   ASSERT_EQ(one.beads.size(), two.beads.size());
   ASSERT_GT(one.crossings.size(), 0u) << "the test should exercise crossings and reinjection";
   EXPECT_EQ(0, std::memcmp(one.beads.data(), two.beads.data(),
@@ -43,6 +43,14 @@ TEST(Determinism, OneAndTwoThreadsGiveBitwiseIdenticalStates) {
   ASSERT_EQ(one.crossings.size(), two.crossings.size());
   EXPECT_EQ(0, std::memcmp(one.crossings.data(), two.crossings.data(),
                            one.crossings.size() * sizeof(dem::ExitCrossing)));
+}
+
+TEST(Determinism, OneAndTwoThreadsGiveBitwiseIdenticalStates) {
+  expect_identical(discharge(1), discharge(2));
+}
+
+TEST(Determinism, StepsInOneCallOrOneByOneGiveBitwiseIdenticalStates) {
+  expect_identical(discharge(2), discharge(2, 1));
 }
 
 }  // namespace

@@ -300,20 +300,36 @@ struct DriftAccumulator {
   Vec3T<T> plate_load{};
 };
 
+// The bead's force f and torque t of the last step and its velocities v, w at its end: from the
+// arrays, or straight from the second half-kick when the two are fused (kick_and_drift).
+template <typename T>
+struct StepLoad {
+  Vec3T<T> f, t, v, w;
+};
+
+template <typename T>
+[[gnu::always_inline]] inline Vec3T<T> load3_at(const double* x, const double* y, const double* z,
+                                                std::size_t i) {
+  return {load_at<T>(x + i), load_at<T>(y + i), load_at<T>(z + i)};
+}
+
+template <typename T>
+[[gnu::always_inline]] inline StepLoad<T> load_step(const BeadArrays& a, std::size_t i) {
+  return {load3_at<T>(a.fx, a.fy, a.fz, i), load3_at<T>(a.tx, a.ty, a.tz, i),
+          load3_at<T>(a.vx, a.vy, a.vz, i), load3_at<T>(a.wx, a.wy, a.wz, i)};
+}
+
 template <typename T>
 [[gnu::always_inline]] inline void drift_block(const ContactConstants& c, double dt,
                                                const Domain& dom, const BeadArrays& a,
-                                               std::size_t i, DriftAccumulator<T>& acc,
+                                               std::size_t i, const StepLoad<T>& last,
+                                               DriftAccumulator<T>& acc,
                                                std::vector<CrossingCandidate>& crossings,
                                                std::optional<std::size_t>& first_outside) {
   constexpr int lanes = std::is_same_v<T, double> ? 1 : kLanes;
   const double hk = dom.kick_per_force, hr = dom.kick_per_torque, rad = c.radius_cm;
-  const Vec3T<T> f{load_at<T>(a.fx + i), load_at<T>(a.fy + i), load_at<T>(a.fz + i)};
-  const Vec3T<T> t{load_at<T>(a.tx + i), load_at<T>(a.ty + i), load_at<T>(a.tz + i)};
-  const Vec3T<T> v{load_at<T>(a.vx + i) + hk * f.x, load_at<T>(a.vy + i) + hk * f.y,
-                   load_at<T>(a.vz + i) + hk * f.z};
-  const Vec3T<T> w{load_at<T>(a.wx + i) + hr * t.x, load_at<T>(a.wy + i) + hr * t.y,
-                   load_at<T>(a.wz + i) + hr * t.z};
+  const Vec3T<T> f = last.f, t = last.t;
+  const Vec3T<T> v = last.v + hk * f, w = last.w + hr * t;
   const Vec3T<T> r{load_at<T>(a.x + i) + dt * v.x, load_at<T>(a.y + i) + dt * v.y,
                    load_at<T>(a.z + i) + dt * v.z};
   store_at(a.vx + i, v.x), store_at(a.vy + i, v.y), store_at(a.vz + i, v.z);
@@ -381,21 +397,12 @@ template <typename T>
   acc.max_overlap = max_of(acc.max_overlap, select(touch, overlap, zero));
 }
 
-}  // namespace
-
-SILOFLOW_KERNEL
-DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, const Domain& domain,
-                              const BeadArrays& beads, std::size_t first, std::size_t last,
-                              std::vector<CrossingCandidate>& crossings) {
-  const ContactConstants c = constants;  // in registers (see pair_forces)
-  DriftAccumulator<Lanes> lanes;
-  DriftAccumulator<double> tail;
-  std::size_t i = first;
+// The lanes' and the tail's accumulators of a drift pass, into its outcome.
+DriftOutcome drift_outcome(const DriftAccumulator<Lanes>& lanes,
+                           const DriftAccumulator<double>& tail,
+                           std::optional<std::size_t> first_outside) {
   DriftOutcome out;
-  for (; i + kLanes <= last; i += kLanes) {
-    drift_block(c, dt, domain, beads, i, lanes, crossings, out.first_outside);
-  }
-  for (; i < last; ++i) drift_block(c, dt, domain, beads, i, tail, crossings, out.first_outside);
+  out.first_outside = first_outside;
   out.max_displacement2 = std::max(simd::max_lane(lanes.max_displacement2), tail.max_displacement2);
   out.max_overlap = std::max(simd::max_lane(lanes.max_overlap), tail.max_overlap);
   for (int k = 0; k < kLanes; ++k) {
@@ -408,8 +415,6 @@ DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, cons
   out.plate_load[2] += tail.plate_load.z;
   return out;
 }
-
-namespace {
 
 // One bead's pair loads, summed in its incidence order, as the rows (force, 0) and (torque, 0).
 struct PairSum {
@@ -425,54 +430,142 @@ struct PairSum {
   sum.torque += simd::load(l.torque);
 }
 
+// What the second half-kick needs besides the beads.
+struct KickInput {
+  const PairLoad* load;
+  const std::uint32_t* entry;
+  std::size_t width;
+  double kick_per_force, kick_per_torque, weight;
+};
+
+// The second half-kick of one bead (T = double) or of kLanes consecutive beads (T = Lanes): the
+// step's force (plates and walls, then the pairs in incidence order, then the weight) and torque,
+// and the velocities at the end of the step. Nothing is stored.
+template <typename T>
+[[gnu::always_inline]] inline StepLoad<T> kick_block(const KickInput& in, const double* const* f,
+                                                     const double* const* t, const double* const* v,
+                                                     const double* const* w, std::size_t i) {
+  Vec3T<T> pf, pt;
+  if constexpr (std::is_same_v<T, double>) {
+    PairSum sum;
+    for (std::size_t k = 0; k < in.width; ++k)
+      add_incidence(sum, in.load, in.entry[i * in.width + k]);
+    pf = {sum.force[0], sum.force[1], sum.force[2]};
+    pt = {sum.torque[0], sum.torque[1], sum.torque[2]};
+  } else {
+    // Four beads' sums side by side: eight independent chains of additions.
+    PairSum sum[kLanes];
+    for (std::size_t k = 0; k < in.width; ++k) {
+      for (int b = 0; b < kLanes; ++b) {
+        add_incidence(sum[b], in.load, in.entry[(i + static_cast<std::size_t>(b)) * in.width + k]);
+      }
+    }
+    const Lanes fr[kLanes] = {sum[0].force, sum[1].force, sum[2].force, sum[3].force};
+    const Lanes tr[kLanes] = {sum[0].torque, sum[1].torque, sum[2].torque, sum[3].torque};
+    Lanes fc[kLanes], tc[kLanes];
+    simd::transpose(fr, fc);
+    simd::transpose(tr, tc);
+    pf = {fc[0], fc[1], fc[2]};
+    pt = {tc[0], tc[1], tc[2]};
+  }
+  StepLoad<T> out;
+  out.f = load3_at<T>(f[0], f[1], f[2], i) + pf;
+  out.f.z = out.f.z - in.weight;
+  out.t = load3_at<T>(t[0], t[1], t[2], i) + pt;
+  out.v = load3_at<T>(v[0], v[1], v[2], i) + in.kick_per_force * out.f;
+  out.w = load3_at<T>(w[0], w[1], w[2], i) + in.kick_per_torque * out.t;
+  return out;
+}
+
+template <typename T>
+[[gnu::always_inline]] inline void store_step(double* const* f, double* const* t, double* const* v,
+                                              double* const* w, std::size_t i,
+                                              const StepLoad<T>& s) {
+  store_at(f[0] + i, s.f.x), store_at(f[1] + i, s.f.y), store_at(f[2] + i, s.f.z);
+  store_at(t[0] + i, s.t.x), store_at(t[1] + i, s.t.y), store_at(t[2] + i, s.t.z);
+  store_at(v[0] + i, s.v.x), store_at(v[1] + i, s.v.y), store_at(v[2] + i, s.v.z);
+  store_at(w[0] + i, s.w.x), store_at(w[1] + i, s.w.y), store_at(w[2] + i, s.w.z);
+}
+
+// The end of the step of the watched beads that fall in [i, i + lanes).
+template <typename T>
+[[gnu::always_inline]] inline void report_watched(const StepLoad<T>& s, const BeadArrays& a,
+                                                  std::size_t i, const std::uint32_t* watch,
+                                                  std::size_t count, std::size_t& next,
+                                                  StepEnd* out) {
+  constexpr std::size_t lanes = std::is_same_v<T, double> ? 1 : kLanes;
+  for (; next < count && watch[next] < i + lanes; ++next) {
+    const int k = static_cast<int>(watch[next] - i);
+    out[next] = {lane(s.v.x, k), lane(s.v.z, k), a.z[watch[next]]};
+  }
+}
+
 }  // namespace
+
+SILOFLOW_KERNEL
+DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, const Domain& domain,
+                              const BeadArrays& beads, std::size_t first, std::size_t last,
+                              std::vector<CrossingCandidate>& crossings) {
+  const ContactConstants c = constants;  // in registers (see pair_forces)
+  DriftAccumulator<Lanes> lanes;
+  DriftAccumulator<double> tail;
+  std::optional<std::size_t> first_outside;
+  std::size_t i = first;
+  for (; i + kLanes <= last; i += kLanes) {
+    drift_block(c, dt, domain, beads, i, load_step<Lanes>(beads, i), lanes, crossings,
+                first_outside);
+  }
+  for (; i < last; ++i) {
+    drift_block(c, dt, domain, beads, i, load_step<double>(beads, i), tail, crossings,
+                first_outside);
+  }
+  return drift_outcome(lanes, tail, first_outside);
+}
 
 SILOFLOW_KERNEL
 void second_half_kick(const KickArrays& a, const PairArrays& pairs,
                       const IncidenceTable& incidences, double hk, double hr, double weight,
                       std::size_t first, std::size_t last) {
-  const PairLoad* load = pairs.load.data();
-  const std::size_t width = incidences.width;
-  const std::uint32_t* entry = incidences.entry.data();
+  const KickInput in{pairs.load.data(), incidences.entry.data(), incidences.width, hk, hr, weight};
+  double* const f[3] = {a.fx, a.fy, a.fz};
+  double* const t[3] = {a.tx, a.ty, a.tz};
+  double* const v[3] = {a.vx, a.vy, a.vz};
+  double* const w[3] = {a.wx, a.wy, a.wz};
+  std::size_t i = first;
+  for (; i + kLanes <= last; i += kLanes)
+    store_step(f, t, v, w, i, kick_block<Lanes>(in, f, t, v, w, i));
+  for (; i < last; ++i) store_step(f, t, v, w, i, kick_block<double>(in, f, t, v, w, i));
+}
+
+SILOFLOW_KERNEL
+DriftOutcome kick_and_drift(const ContactConstants& constants, double dt, const Domain& domain,
+                            const BeadArrays& beads, const PairArrays& pairs,
+                            const IncidenceTable& incidences, double weight, std::size_t first,
+                            std::size_t last, const std::uint32_t* watch, std::size_t watch_count,
+                            StepEnd* watched, std::vector<CrossingCandidate>& crossings) {
+  const ContactConstants c = constants;  // in registers (see pair_forces)
+  const KickInput in{pairs.load.data(),     incidences.entry.data(), incidences.width,
+                     domain.kick_per_force, domain.kick_per_torque,  weight};
+  const double* const f[3] = {beads.fx, beads.fy, beads.fz};
+  const double* const t[3] = {beads.tx, beads.ty, beads.tz};
+  const double* const v[3] = {beads.vx, beads.vy, beads.vz};
+  const double* const w[3] = {beads.wx, beads.wy, beads.wz};
+  DriftAccumulator<Lanes> lanes;
+  DriftAccumulator<double> tail;
+  std::optional<std::size_t> first_outside;
+  std::size_t next_watched = 0;
   std::size_t i = first;
   for (; i + kLanes <= last; i += kLanes) {
-    // Four beads' sums side by side: eight independent chains of additions.
-    PairSum sum[kLanes];
-    for (std::size_t k = 0; k < width; ++k) {
-      for (int b = 0; b < kLanes; ++b) {
-        add_incidence(sum[b], load, entry[(i + static_cast<std::size_t>(b)) * width + k]);
-      }
-    }
-    const Lanes fr[kLanes] = {sum[0].force, sum[1].force, sum[2].force, sum[3].force};
-    const Lanes tr[kLanes] = {sum[0].torque, sum[1].torque, sum[2].torque, sum[3].torque};
-    Lanes f[kLanes], t[kLanes];
-    simd::transpose(fr, f);
-    simd::transpose(tr, t);
-    const Lanes f0 = simd::load(a.fx + i) + f[0], f1 = simd::load(a.fy + i) + f[1];
-    const Lanes f2 = (simd::load(a.fz + i) + f[2]) - weight;
-    const Lanes t0 = simd::load(a.tx + i) + t[0], t1 = simd::load(a.ty + i) + t[1];
-    const Lanes t2 = simd::load(a.tz + i) + t[2];
-    simd::store(a.fx + i, f0), simd::store(a.fy + i, f1), simd::store(a.fz + i, f2);
-    simd::store(a.tx + i, t0), simd::store(a.ty + i, t1), simd::store(a.tz + i, t2);
-    simd::store(a.vx + i, simd::load(a.vx + i) + hk * f0);
-    simd::store(a.vy + i, simd::load(a.vy + i) + hk * f1);
-    simd::store(a.vz + i, simd::load(a.vz + i) + hk * f2);
-    simd::store(a.wx + i, simd::load(a.wx + i) + hr * t0);
-    simd::store(a.wy + i, simd::load(a.wy + i) + hr * t1);
-    simd::store(a.wz + i, simd::load(a.wz + i) + hr * t2);
+    const StepLoad<Lanes> end = kick_block<Lanes>(in, f, t, v, w, i);
+    report_watched(end, beads, i, watch, watch_count, next_watched, watched);
+    drift_block(c, dt, domain, beads, i, end, lanes, crossings, first_outside);
   }
   for (; i < last; ++i) {
-    PairSum sum;
-    for (std::size_t k = 0; k < width; ++k) add_incidence(sum, load, entry[i * width + k]);
-    const double f0 = a.fx[i] + sum.force[0], f1 = a.fy[i] + sum.force[1];
-    const double f2 = (a.fz[i] + sum.force[2]) - weight;
-    const double t0 = a.tx[i] + sum.torque[0], t1 = a.ty[i] + sum.torque[1];
-    const double t2 = a.tz[i] + sum.torque[2];
-    a.fx[i] = f0, a.fy[i] = f1, a.fz[i] = f2;
-    a.tx[i] = t0, a.ty[i] = t1, a.tz[i] = t2;
-    a.vx[i] += hk * f0, a.vy[i] += hk * f1, a.vz[i] += hk * f2;
-    a.wx[i] += hr * t0, a.wy[i] += hr * t1, a.wz[i] += hr * t2;
+    const StepLoad<double> end = kick_block<double>(in, f, t, v, w, i);
+    report_watched(end, beads, i, watch, watch_count, next_watched, watched);
+    drift_block(c, dt, domain, beads, i, end, tail, crossings, first_outside);
   }
+  return drift_outcome(lanes, tail, first_outside);
 }
 
 }  // namespace siloflow::dem

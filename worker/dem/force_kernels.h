@@ -108,4 +108,18 @@ void second_half_kick(const KickArrays& beads, const PairArrays& pairs,
                       double kick_per_torque, double weight_dyn, std::size_t first,
                       std::size_t last);
 
+// What completing an exit-line crossing needs of the end of the step: vx, vz (cm/s), z (cm).
+struct StepEnd {
+  double vx, vz, z;
+};
+
+// second_half_kick of one step fused with drift_and_plates of the next, bead by bead (the kick's
+// force and velocities stay in registers), with the same results as the two in turn. The end of
+// the step of the `watch` beads (sorted, in [first, last)) goes to `watched`.
+DriftOutcome kick_and_drift(const ContactConstants& c, double dt, const Domain& domain,
+                            const BeadArrays& beads, const PairArrays& pairs,
+                            const IncidenceTable& incidences, double weight_dyn, std::size_t first,
+                            std::size_t last, const std::uint32_t* watch, std::size_t watch_count,
+                            StepEnd* watched, std::vector<CrossingCandidate>& crossings);
+
 }  // namespace siloflow::dem

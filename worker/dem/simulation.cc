@@ -71,27 +71,42 @@ void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
 // this thread's exit-line crossings, to complete once the step's final velocity is known.
 void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  ts.bad_index = kNone;
-  ts.pending.clear();
+  const BeadArrays beads = bead_arrays();
+  const DriftOutcome out =
+      drift_and_plates(c, dt, drift_domain(), beads, begin(tid), end(tid), ts.candidates);
+  start_bookkeeping(tid, out, step_now);
+}
+
+// The second half of the step now ending and the first half of the next in one pass over the
+// beads (force_kernels.h), then the crossings of the one and the other.
+void Simulation::Impl::finish_and_start(int tid, std::int64_t next_step) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  watch_crossings(tid);
   ts.candidates.clear();
-  const std::size_t b = begin(tid), e = end(tid);
-  const BeadArrays beads{x.data(),        y.data(),        z.data(),        vx.data(), vy.data(),
-                         vz.data(),       wx.data(),       wy.data(),       wz.data(), fx.data(),
-                         fy.data(),       fz.data(),       tx.data(),       ty.data(), tz.data(),
-                         plate_sx.data(), plate_sy.data(), plate_sz.data(), x0.data(), z0.data(),
-                         crossed.data(),  motion.data()};
-  const Domain domain{x_limit, gap_cm, walls_top, half_dt * inv_mass, half_dt * inv_inertia};
-  const DriftOutcome out = drift_and_plates(c, dt, domain, beads, b, e, ts.candidates);
+  const DriftOutcome out =
+      kick_and_drift(c, dt, drift_domain(), bead_arrays(), pairs, incidences,
+                     c.mass_g * kGravity_cm_s2, begin(tid), end(tid), ts.watch_bead.data(),
+                     ts.watch_bead.size(), ts.watched.data(), ts.candidates);
+  complete_crossings(tid);
+  start_bookkeeping(tid, out, next_step);
+}
+
+// What the first half of a step found: the flags every thread reads after the barrier, and the
+// beads that crossed the exit line, to complete at the end of the step.
+void Simulation::Impl::start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   ts.max_displacement2 = out.max_displacement2;
   ts.plate_overlap = out.max_overlap;
   ts.plate_load = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
-  if (out.first_outside) ts.bad_index = static_cast<std::uint32_t>(*out.first_outside);
+  ts.bad_index = out.first_outside ? static_cast<std::uint32_t>(*out.first_outside) : kNone;
+  ts.pending.clear();
   const double t_now = static_cast<double>(step_now) * dt;
   for (const CrossingCandidate& k : ts.candidates) {
     crossed[k.index] = 1;
     ts.pending.push_back(
         {k.index, step_now, 0, id[k.index], t_now, k.x_old, k.z_old, k.vx_old, k.vz_old});
   }
+  ts.candidates.clear();
 }
 
 // The pairs in the lane kernel (force_kernels.h), then the walls, which few beads touch. Every
@@ -156,19 +171,43 @@ void Simulation::Impl::compute_forces(int tid) {
 void Simulation::Impl::finish_step(int tid) {
   const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia;
   const double weight = c.mass_g * kGravity_cm_s2;
-  const std::size_t b = begin(tid), e = end(tid);
   // Plates and walls, then the bead's pairs in its incidence order: always the same order,
   // whatever the thread count.
   const KickArrays beads{vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data(),
                          fx.data(), fy.data(), fz.data(), tx.data(), ty.data(), tz.data()};
-  second_half_kick(beads, pairs, incidences, hk, hr, weight, b, e);
-  // Complete this thread's crossings: the exact crossing time for a constant acceleration over the
-  // step, and the velocity and position there (exact for free fall).
+  second_half_kick(beads, pairs, incidences, hk, hr, weight, begin(tid), end(tid));
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  for (const PendingCrossing& pc : pending) {
-    if (pc.index < b || pc.index >= e) continue;
-    const std::size_t i = pc.index;
-    const double az = (vz[i] - pc.vz_old) / dt, ax = (vx[i] - pc.vx_old) / dt;
+  watch_crossings(tid);
+  for (std::size_t k = 0; k < ts.watch_bead.size(); ++k) {
+    const std::uint32_t i = ts.watch_bead[k];
+    ts.watched[k] = {vx[i], vz[i], z[i]};
+  }
+  complete_crossings(tid);
+}
+
+// This thread's beads among the step's crossings, in bead order (a rebuild renumbers them).
+void Simulation::Impl::watch_crossings(int tid) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  const std::size_t b = begin(tid), e = end(tid);
+  ts.watch_pending.clear();
+  for (std::uint32_t q = 0; q < pending.size(); ++q) {
+    if (pending[q].index >= b && pending[q].index < e) ts.watch_pending.push_back(q);
+  }
+  std::sort(ts.watch_pending.begin(), ts.watch_pending.end(),
+            [&](std::uint32_t p, std::uint32_t q) { return pending[p].index < pending[q].index; });
+  ts.watch_bead.clear();
+  for (const std::uint32_t q : ts.watch_pending) ts.watch_bead.push_back(pending[q].index);
+  ts.watched.resize(ts.watch_bead.size());
+}
+
+// The exact crossing time for a constant acceleration over the step, and the velocity and
+// position there (exact for free fall).
+void Simulation::Impl::complete_crossings(int tid) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  for (std::size_t k = 0; k < ts.watch_pending.size(); ++k) {
+    const PendingCrossing& pc = pending[ts.watch_pending[k]];
+    const StepEnd& end = ts.watched[k];
+    const double az = (end.vz - pc.vz_old) / dt, ax = (end.vx - pc.vx_old) / dt;
     double tau = -1.0;
     const double disc = pc.vz_old * pc.vz_old - 2.0 * az * pc.z_old;
     if (az != 0.0 && disc >= 0.0) {
@@ -179,7 +218,7 @@ void Simulation::Impl::finish_step(int tid) {
         if (r >= 0.0 && r <= dt * (1.0 + 1e-9) && (tau < 0.0 || r < tau)) tau = r;
       }
     }
-    if (tau < 0.0) tau = dt * pc.z_old / (pc.z_old - z[i]);  // linear fallback
+    if (tau < 0.0) tau = dt * pc.z_old / (pc.z_old - end.z);  // linear fallback
     ExitCrossing ec;
     ec.time_s = pc.t0_s + tau;
     ec.bead_id = pc.bead_id;
@@ -195,8 +234,9 @@ void Simulation::Impl::body(int tid, std::int64_t steps) {
   const std::size_t nt = scratch.size();
   const std::int64_t first_step = step;
   if (tid == 0) steps_done = 0;
+  // Each pass over the beads after the first finishes one step and starts the next.
+  integrate_first(tid, first_step);
   for (std::int64_t s = 0; s < steps; ++s) {
-    integrate_first(tid, first_step + s);
     team.barrier();
     // Every thread reads the same flags and so takes the same branch.
     double maxd2 = 0.0;
@@ -219,7 +259,11 @@ void Simulation::Impl::body(int tid, std::int64_t steps) {
     for (std::size_t t = 0; t < nt; ++t) {
       if (scratch[t].max_overlap > config.numerics.max_overlap_over_d * c.diameter_cm) return;
     }
-    finish_step(tid);
+    if (s + 1 < steps) {
+      finish_and_start(tid, first_step + s + 1);
+    } else {
+      finish_step(tid);
+    }
     if (tid == 0) steps_done = s + 1;
   }
 }

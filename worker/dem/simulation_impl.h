@@ -45,6 +45,10 @@ struct alignas(64) ThreadScratch {
   std::array<Vec3, kWallKindCount + 1> wall_force{};  // last slot: the plates
   double plate_overlap = 0.0;  // the plates' share of this step, found in the first half
   Vec3 plate_load{};
+  // The crossings of the step now ending that this thread completes: their beads (sorted), their
+  // places in Impl::pending, and the beads' state at the end of the step.
+  std::vector<std::uint32_t> watch_bead, watch_pending;
+  std::vector<StepEnd> watched;
 };
 
 }  // namespace detail
@@ -112,6 +116,16 @@ struct Simulation::Impl {
             &fy, &fz, &tx, &ty, &tz, &x0, &z0, &plate_sx, &plate_sy, &plate_sz};
   }
 
+  BeadArrays bead_arrays() {
+    return {x.data(),  y.data(),  z.data(),       vx.data(),       vy.data(),       vz.data(),
+            wx.data(), wy.data(), wz.data(),      fx.data(),       fy.data(),       fz.data(),
+            tx.data(), ty.data(), tz.data(),      plate_sx.data(), plate_sy.data(), plate_sz.data(),
+            x0.data(), z0.data(), crossed.data(), motion.data()};
+  }
+  Domain drift_domain() const {
+    return {x_limit, gap_cm, walls_top, half_dt * inv_mass, half_dt * inv_inertia};
+  }
+
   std::size_t begin(int t) const { return ThreadTeam::begin(n, t, team.size()); }
   std::size_t end(int t) const { return ThreadTeam::begin(n, t + 1, team.size()); }
 
@@ -120,6 +134,10 @@ struct Simulation::Impl {
   void integrate_first(int tid, std::int64_t step_now);
   void compute_forces(int tid);
   void finish_step(int tid);
+  void finish_and_start(int tid, std::int64_t next_step);  // finish_step + integrate_first
+  void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now);
+  void watch_crossings(int tid);
+  void complete_crossings(int tid);
   void rebuild(int tid);
   void rebuild_sort();     // serial: remove/reinject, cell sort, old → new map
   void rebuild_history();  // serial: the old list's springs by new index; beads reordered
