@@ -119,20 +119,24 @@ template <int N>
   }
 }
 
+// What a pair's contact law needs of its two beads: r_i − r_j, v_i − v_j and ω_i + ω_j, taken
+// right after each block's gathers so that only these nine lanes stay live, not eighteen.
 template <int N>
-struct GatheredPack {
-  Vec3T<Pack<N>> r, v, w;
+struct RelativeMotion {
+  Vec3T<Pack<N>> dr, dv, ws;
 };
 
 template <int N>
-[[gnu::always_inline]] inline GatheredPack<N> gather(const MotionState* m,
-                                                     const std::uint32_t* index) {
-  GatheredPack<N> g;
+[[gnu::always_inline]] inline RelativeMotion<N> relative_motion(const MotionState* m,
+                                                                const std::uint32_t* owner,
+                                                                const std::uint32_t* partner) {
+  RelativeMotion<N> g;
   for (int k = 0; k < N; ++k) {
-    const Gathered one = gather(m, index + k * kLanes);
-    g.r.x.v[k] = one.r.x, g.r.y.v[k] = one.r.y, g.r.z.v[k] = one.r.z;
-    g.v.x.v[k] = one.v.x, g.v.y.v[k] = one.v.y, g.v.z.v[k] = one.v.z;
-    g.w.x.v[k] = one.w.x, g.w.y.v[k] = one.w.y, g.w.z.v[k] = one.w.z;
+    const Gathered i = gather(m, owner + k * kLanes), j = gather(m, partner + k * kLanes);
+    const Vec3T<Lanes> dr = i.r - j.r, dv = i.v - j.v, ws = i.w + j.w;
+    g.dr.x.v[k] = dr.x, g.dr.y.v[k] = dr.y, g.dr.z.v[k] = dr.z;
+    g.dv.x.v[k] = dv.x, g.dv.y.v[k] = dv.y, g.dv.z.v[k] = dv.z;
+    g.ws.x.v[k] = ws.x, g.ws.y.v[k] = ws.y, g.ws.z.v[k] = ws.z;
   }
   return g;
 }
@@ -146,8 +150,8 @@ template <int N>
                                               std::size_t at, Lanes& max_overlap) {
   using T = Pack<N>;
   const double d = c.diameter_cm, rad = c.radius_cm;
-  const GatheredPack<N> i = gather<N>(motion, owner), j = gather<N>(motion, partner);
-  const Vec3T<T> dr = i.r - j.r;
+  const RelativeMotion<N> m = relative_motion<N>(motion, owner, partner);
+  const Vec3T<T> dr = m.dr;
   const T r2 = dot(dr, dr);
   const auto contact = r2 < d * d;
   T d2;
@@ -156,7 +160,7 @@ template <int N>
   const Vec3T<T> n = (1.0 / r) * dr;
   const T overlap = d - r;
   const Vec3T<T> rn = rad * n;  // the contact point is at −rn from i and at +rn from j
-  const Vec3T<T> v = (i.v - j.v) - cross(i.w + j.w, rn);
+  const Vec3T<T> v = m.dv - cross(m.ws, rn);
   Vec3T<T> s = load3<N>(spring, at);
   const ContactForceT<T> f = contact_force(c, n, overlap, v, s, c.friction, dt);
   const Vec3T<T> t = cross(f.tangential, rn);
