@@ -156,17 +156,19 @@ template <int N>
   const auto contact = r2 < d * d;
   T d2;
   for (int k = 0; k < N; ++k) d2.v[k] = simd::splat(d * d);
+  // A pair out of contact gets r = d (overlap 0), no relative velocity and no spring: its force,
+  // torque and spring then come out zero without masking each at the end, which would keep the
+  // mask and more lanes live through the contact law.
   const T r = sqrt_of(select(contact, r2, d2));
   const Vec3T<T> n = (1.0 / r) * dr;
   const T overlap = d - r;
-  const Vec3T<T> rn = rad * n;  // the contact point is at −rn from i and at +rn from j
-  const Vec3T<T> v = m.dv - cross(m.ws, rn);
-  Vec3T<T> s = load3<N>(spring, at);
-  const ContactForceT<T> f = contact_force(c, n, overlap, v, s, c.friction, dt);
-  const Vec3T<T> t = cross(f.tangential, rn);
+  for (int k = 0; k < N; ++k) max_overlap = max_of(max_overlap, overlap.v[k]);
   const Vec3T<T> none{};
-  store3<N>(spring, at, select3(contact, s, none));
-  const Vec3T<T> force = select3(contact, f.force, none), torque = select3(contact, t, none);
+  const Vec3T<T> v = select3(contact, m.dv - cross(m.ws, rad * n), none);
+  Vec3T<T> s = select3(contact, load3<N>(spring, at), none);
+  const ContactForceT<T> f = contact_force(c, n, overlap, v, s, c.friction, dt);
+  store3<N>(spring, at, s);
+  const Vec3T<T> force = f.force, torque = rad * cross(f.tangential, n);
   for (int k = 0; k < N; ++k) {
     // Lanes to records: the transposes of (force, 0) and (torque, 0).
     const Lanes zero{};
@@ -181,8 +183,6 @@ template <int N>
       simd::store(out[q].torque, tr[q]);
     }
   }
-  const T o = select(contact, overlap, T{});
-  for (int k = 0; k < N; ++k) max_overlap = max_of(max_overlap, o.v[k]);
 }
 
 // The last, partial block of the pair loop: the missing lanes repeat the last pair and are not
