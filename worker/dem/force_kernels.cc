@@ -66,6 +66,10 @@ namespace {
 // keep the floating-point units busy: 59.9 → 49.0 ns per particle-step on the standard bed (two:
 // 53.3, six: 54.2, eight: 57.0, where registers run out).
 constexpr int kBlocksInFlight = 4;
+// The same for the beads of kick_and_drift, whose plate contacts are one such chain per block:
+// 44.1 → 43.0 ns (one: 46.6, a Pack of one block compiling worse than plain lanes; four: 64,
+// spilling).
+constexpr int kBeadBlocksInFlight = 2;
 
 struct Gathered {
   Vec3T<Lanes> r, v, w;
@@ -238,12 +242,27 @@ namespace {
 // One bead (T = double) or kLanes consecutive beads (T = Lanes) of drift_and_plates, with the same
 // operations either way. The blocks are always inlined: each instruction-set clone of a kernel
 // must get its own copy, not share one compiled for the baseline.
+// (T = Pack<N>: N × kLanes consecutive beads in lockstep, as in the pair kernel.)
+template <typename T>
+constexpr int width_of() {
+  if constexpr (std::is_same_v<T, double>) {
+    return 1;
+  } else if constexpr (std::is_same_v<T, Lanes>) {
+    return kLanes;
+  } else {
+    return T::size * kLanes;
+  }
+}
 template <typename T>
 [[gnu::always_inline]] inline T load_at(const double* p) {
   if constexpr (std::is_same_v<T, double>) {
     return *p;
-  } else {
+  } else if constexpr (std::is_same_v<T, Lanes>) {
     return simd::load(p);
+  } else {
+    T r;
+    for (int k = 0; k < T::size; ++k) r.v[k] = simd::load(p + k * kLanes);
+    return r;
   }
 }
 [[gnu::always_inline]] inline void store_at(double* p, double v) {
@@ -252,17 +271,29 @@ template <typename T>
 [[gnu::always_inline]] inline void store_at(double* p, Lanes v) {
   simd::store(p, v);
 }
+template <int N>
+[[gnu::always_inline]] inline void store_at(double* p, Pack<N> v) {
+  for (int k = 0; k < N; ++k) simd::store(p + k * kLanes, v.v[k]);
+}
 [[gnu::always_inline]] inline double lane(double v, int) {
   return v;
 }
 [[gnu::always_inline]] inline double lane(Lanes v, int k) {
   return v[k];
 }
+template <int N>
+[[gnu::always_inline]] inline double lane(Pack<N> v, int k) {
+  return v.v[k / kLanes][k % kLanes];
+}
 [[gnu::always_inline]] inline bool lane(bool m, int) {
   return m;
 }
 [[gnu::always_inline]] inline bool lane(simd::Mask m, int k) {
   return m[k] != 0;
+}
+template <int N>
+[[gnu::always_inline]] inline bool lane(simd::PackMask<N> m, int k) {
+  return m.v[k / kLanes][k % kLanes] != 0;
 }
 [[gnu::always_inline]] inline bool any(bool m) {
   return m;
@@ -273,10 +304,20 @@ template <typename T>
   }
   return false;
 }
+template <int N>
+[[gnu::always_inline]] inline bool any(simd::PackMask<N> m) {
+  simd::Mask all = m.v[0];
+  for (int k = 1; k < N; ++k) all |= m.v[k];
+  return any(all);
+}
 [[gnu::always_inline]] inline double abs_of(double v) {
   return std::fabs(v);
 }
 [[gnu::always_inline]] inline Lanes abs_of(Lanes v) {
+  return select(v < 0.0, -v, v);
+}
+template <int N>
+[[gnu::always_inline]] inline Pack<N> abs_of(Pack<N> v) {
   return select(v < 0.0, -v, v);
 }
 [[gnu::always_inline]] inline simd::Mask or_masks(simd::Mask a, simd::Mask b) {
@@ -285,17 +326,62 @@ template <typename T>
 [[gnu::always_inline]] inline bool or_masks(bool a, bool b) {
   return a || b;
 }
+template <int N>
+[[gnu::always_inline]] inline simd::PackMask<N> or_masks(simd::PackMask<N> a, simd::PackMask<N> b) {
+  for (int k = 0; k < N; ++k) a.v[k] |= b.v[k];
+  return a;
+}
 [[gnu::always_inline]] inline simd::Mask and_masks(simd::Mask a, simd::Mask b) {
   return a & b;
 }
 [[gnu::always_inline]] inline bool and_masks(bool a, bool b) {
   return a && b;
 }
+template <int N>
+[[gnu::always_inline]] inline simd::PackMask<N> and_masks(simd::PackMask<N> a,
+                                                          simd::PackMask<N> b) {
+  for (int k = 0; k < N; ++k) a.v[k] &= b.v[k];
+  return a;
+}
 [[gnu::always_inline]] inline simd::Mask not_mask(simd::Mask a) {
   return ~a;
 }
 [[gnu::always_inline]] inline bool not_mask(bool a) {
   return !a;
+}
+template <int N>
+[[gnu::always_inline]] inline simd::PackMask<N> not_mask(simd::PackMask<N> a) {
+  for (int k = 0; k < N; ++k) a.v[k] = ~a.v[k];
+  return a;
+}
+
+// The motion records the contact loops read: four records as two four-wide rows each (the
+// transpose of the lanes) and the last field.
+[[gnu::always_inline]] inline void store_motion(MotionState* m, const Vec3& r, const Vec3& v,
+                                                const Vec3& w) {
+  *m = {r.x, r.y, r.z, v.x, v.y, v.z, w.x, w.y, w.z};
+}
+[[gnu::always_inline]] inline void store_motion(MotionState* m, const Vec3T<Lanes>& r,
+                                                const Vec3T<Lanes>& v, const Vec3T<Lanes>& w) {
+  const Lanes low[kLanes] = {r.x, r.y, r.z, v.x}, high[kLanes] = {v.y, v.z, w.x, w.y};
+  Lanes rows_low[kLanes], rows_high[kLanes];
+  simd::transpose(low, rows_low);
+  simd::transpose(high, rows_high);
+  for (int k = 0; k < kLanes; ++k) {
+    auto* bytes = reinterpret_cast<unsigned char*>(m + k);  // the record's 9 doubles, in order
+    std::memcpy(bytes, &rows_low[k], sizeof(Lanes));
+    std::memcpy(bytes + offsetof(MotionState, vy), &rows_high[k], sizeof(Lanes));
+    m[k].wz = w.z[k];
+  }
+}
+template <int N>
+[[gnu::always_inline]] inline Vec3T<Lanes> part(const Vec3T<Pack<N>>& a, int k) {
+  return {a.x.v[k], a.y.v[k], a.z.v[k]};
+}
+template <int N>
+[[gnu::always_inline]] inline void store_motion(MotionState* m, const Vec3T<Pack<N>>& r,
+                                                const Vec3T<Pack<N>>& v, const Vec3T<Pack<N>>& w) {
+  for (int k = 0; k < N; ++k) store_motion(m + k * kLanes, part(r, k), part(v, k), part(w, k));
 }
 
 template <typename T>
@@ -330,7 +416,7 @@ template <typename T>
                                                DriftAccumulator<T>& acc,
                                                std::vector<CrossingCandidate>& crossings,
                                                std::optional<std::size_t>& first_outside) {
-  constexpr int lanes = std::is_same_v<T, double> ? 1 : kLanes;
+  constexpr int lanes = width_of<T>();
   const double hk = dom.kick_per_force, hr = dom.kick_per_torque, rad = c.radius_cm;
   const Vec3T<T> f = last.f, t = last.t;
   const Vec3T<T> v = last.v + hk * f, w = last.w + hr * t;
@@ -341,22 +427,7 @@ template <typename T>
   store_at(a.x + i, r.x), store_at(a.y + i, r.y), store_at(a.z + i, r.z);
   // Predicted velocities at t + dt, from the last force, for the velocity-dependent forces.
   const Vec3T<T> pv = v + hk * f, pw = w + hr * t;
-  if constexpr (std::is_same_v<T, double>) {
-    a.motion[i] = {r.x, r.y, r.z, pv.x, pv.y, pv.z, pw.x, pw.y, pw.z};
-  } else {
-    // Four records as two four-wide rows each (the transpose of the lanes), and the last field.
-    const Lanes low[kLanes] = {r.x, r.y, r.z, pv.x}, high[kLanes] = {pv.y, pv.z, pw.x, pw.y};
-    Lanes rows_low[kLanes], rows_high[kLanes];
-    simd::transpose(low, rows_low);
-    simd::transpose(high, rows_high);
-    for (int k = 0; k < kLanes; ++k) {
-      MotionState& m = a.motion[i + static_cast<std::size_t>(k)];
-      auto* bytes = reinterpret_cast<unsigned char*>(&m);  // the record's 9 doubles, in order
-      std::memcpy(bytes, &rows_low[k], sizeof(Lanes));
-      std::memcpy(bytes + offsetof(MotionState, vy), &rows_high[k], sizeof(Lanes));
-      m.wz = pw.z[k];
-    }
-  }
+  store_motion(a.motion + i, r, pv, pw);
   const T dx = r.x - load_at<T>(a.x0 + i), dz = r.z - load_at<T>(a.z0 + i);
   acc.max_displacement2 = max_of(acc.max_displacement2, dx * dx + dz * dz);
   // Written so that NaN fails it.
@@ -401,23 +472,31 @@ template <typename T>
   acc.max_overlap = max_of(acc.max_overlap, select(touch, overlap, zero));
 }
 
-// The lanes' and the tail's accumulators of a drift pass, into its outcome.
-DriftOutcome drift_outcome(const DriftAccumulator<Lanes>& lanes,
-                           const DriftAccumulator<double>& tail,
-                           std::optional<std::size_t> first_outside) {
-  DriftOutcome out;
-  out.first_outside = first_outside;
-  out.max_displacement2 = std::max(simd::max_lane(lanes.max_displacement2), tail.max_displacement2);
-  out.max_overlap = std::max(simd::max_lane(lanes.max_overlap), tail.max_overlap);
+// A drift pass's accumulators, into its outcome.
+[[gnu::always_inline]] inline void reduce_into(DriftOutcome& out,
+                                               const DriftAccumulator<double>& a) {
+  out.max_displacement2 = std::max(out.max_displacement2, a.max_displacement2);
+  out.max_overlap = std::max(out.max_overlap, a.max_overlap);
+  out.plate_load[0] += a.plate_load.x;
+  out.plate_load[1] += a.plate_load.y;
+  out.plate_load[2] += a.plate_load.z;
+}
+[[gnu::always_inline]] inline void reduce_into(DriftOutcome& out,
+                                               const DriftAccumulator<Lanes>& a) {
   for (int k = 0; k < kLanes; ++k) {
-    out.plate_load[0] += lanes.plate_load.x[k];
-    out.plate_load[1] += lanes.plate_load.y[k];
-    out.plate_load[2] += lanes.plate_load.z[k];
+    reduce_into(
+        out, DriftAccumulator<double>{a.max_displacement2[k],
+                                      a.max_overlap[k],
+                                      {a.plate_load.x[k], a.plate_load.y[k], a.plate_load.z[k]}});
   }
-  out.plate_load[0] += tail.plate_load.x;
-  out.plate_load[1] += tail.plate_load.y;
-  out.plate_load[2] += tail.plate_load.z;
-  return out;
+}
+template <int N>
+[[gnu::always_inline]] inline void reduce_into(DriftOutcome& out,
+                                               const DriftAccumulator<Pack<N>>& a) {
+  for (int k = 0; k < N; ++k) {
+    reduce_into(out, DriftAccumulator<Lanes>{a.max_displacement2.v[k], a.max_overlap.v[k],
+                                             part(a.plate_load, k)});
+  }
 }
 
 // One bead's pair loads, summed in its incidence order, as the rows (force, 0) and (torque, 0).
@@ -442,6 +521,25 @@ struct KickInput {
   double kick_per_force, kick_per_torque, weight;
 };
 
+// Four consecutive beads' pair sums side by side (eight independent chains of additions), as
+// lanes.
+[[gnu::always_inline]] inline void pair_sums(const KickInput& in, std::size_t i, Vec3T<Lanes>& f,
+                                             Vec3T<Lanes>& t) {
+  PairSum sum[kLanes];
+  for (std::size_t k = 0; k < in.width; ++k) {
+    for (int b = 0; b < kLanes; ++b) {
+      add_incidence(sum[b], in.load, in.entry[(i + static_cast<std::size_t>(b)) * in.width + k]);
+    }
+  }
+  const Lanes fr[kLanes] = {sum[0].force, sum[1].force, sum[2].force, sum[3].force};
+  const Lanes tr[kLanes] = {sum[0].torque, sum[1].torque, sum[2].torque, sum[3].torque};
+  Lanes fc[kLanes], tc[kLanes];
+  simd::transpose(fr, fc);
+  simd::transpose(tr, tc);
+  f = {fc[0], fc[1], fc[2]};
+  t = {tc[0], tc[1], tc[2]};
+}
+
 // The second half-kick of one bead (T = double) or of kLanes consecutive beads (T = Lanes): the
 // step's force (plates and walls, then the pairs in incidence order, then the weight) and torque,
 // and the velocities at the end of the step. Nothing is stored.
@@ -456,21 +554,15 @@ template <typename T>
       add_incidence(sum, in.load, in.entry[i * in.width + k]);
     pf = {sum.force[0], sum.force[1], sum.force[2]};
     pt = {sum.torque[0], sum.torque[1], sum.torque[2]};
+  } else if constexpr (std::is_same_v<T, Lanes>) {
+    pair_sums(in, i, pf, pt);
   } else {
-    // Four beads' sums side by side: eight independent chains of additions.
-    PairSum sum[kLanes];
-    for (std::size_t k = 0; k < in.width; ++k) {
-      for (int b = 0; b < kLanes; ++b) {
-        add_incidence(sum[b], in.load, in.entry[(i + static_cast<std::size_t>(b)) * in.width + k]);
-      }
+    for (int k = 0; k < T::size; ++k) {
+      Vec3T<Lanes> f4, t4;
+      pair_sums(in, i + static_cast<std::size_t>(k * kLanes), f4, t4);
+      pf.x.v[k] = f4.x, pf.y.v[k] = f4.y, pf.z.v[k] = f4.z;
+      pt.x.v[k] = t4.x, pt.y.v[k] = t4.y, pt.z.v[k] = t4.z;
     }
-    const Lanes fr[kLanes] = {sum[0].force, sum[1].force, sum[2].force, sum[3].force};
-    const Lanes tr[kLanes] = {sum[0].torque, sum[1].torque, sum[2].torque, sum[3].torque};
-    Lanes fc[kLanes], tc[kLanes];
-    simd::transpose(fr, fc);
-    simd::transpose(tr, tc);
-    pf = {fc[0], fc[1], fc[2]};
-    pt = {tc[0], tc[1], tc[2]};
   }
   StepLoad<T> out;
   out.f = load3_at<T>(f[0], f[1], f[2], i) + pf;
@@ -497,7 +589,7 @@ template <typename T>
                                                   std::size_t i, const std::uint32_t* watch,
                                                   std::size_t count, std::size_t& next,
                                                   StepEnd* out) {
-  constexpr std::size_t lanes = std::is_same_v<T, double> ? 1 : kLanes;
+  constexpr std::size_t lanes = width_of<T>();
   for (; next < count && watch[next] < i + lanes; ++next) {
     const int k = static_cast<int>(watch[next] - i);
     out[next] = {lane(s.v.x, k), lane(s.v.z, k), a.z[watch[next]]};
@@ -523,7 +615,10 @@ DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, cons
     drift_block(c, dt, domain, beads, i, load_step<double>(beads, i), tail, crossings,
                 first_outside);
   }
-  return drift_outcome(lanes, tail, first_outside);
+  DriftOutcome out;
+  reduce_into(out, lanes), reduce_into(out, tail);
+  out.first_outside = first_outside;
+  return out;
 }
 
 SILOFLOW_KERNEL
@@ -554,11 +649,19 @@ DriftOutcome kick_and_drift(const ContactConstants& constants, double dt, const 
   const double* const t[3] = {beads.tx, beads.ty, beads.tz};
   const double* const v[3] = {beads.vx, beads.vy, beads.vz};
   const double* const w[3] = {beads.wx, beads.wy, beads.wz};
+  DriftAccumulator<Pack<kBeadBlocksInFlight>> packs;
   DriftAccumulator<Lanes> lanes;
   DriftAccumulator<double> tail;
   std::optional<std::size_t> first_outside;
   std::size_t next_watched = 0;
   std::size_t i = first;
+  constexpr std::size_t pack = kBeadBlocksInFlight * kLanes;
+  for (; i + pack <= last; i += pack) {
+    const StepLoad<Pack<kBeadBlocksInFlight>> end =
+        kick_block<Pack<kBeadBlocksInFlight>>(in, f, t, v, w, i);
+    report_watched(end, beads, i, watch, watch_count, next_watched, watched);
+    drift_block(c, dt, domain, beads, i, end, packs, crossings, first_outside);
+  }
   for (; i + kLanes <= last; i += kLanes) {
     const StepLoad<Lanes> end = kick_block<Lanes>(in, f, t, v, w, i);
     report_watched(end, beads, i, watch, watch_count, next_watched, watched);
@@ -569,7 +672,10 @@ DriftOutcome kick_and_drift(const ContactConstants& constants, double dt, const 
     report_watched(end, beads, i, watch, watch_count, next_watched, watched);
     drift_block(c, dt, domain, beads, i, end, tail, crossings, first_outside);
   }
-  return drift_outcome(lanes, tail, first_outside);
+  DriftOutcome out;
+  reduce_into(out, packs), reduce_into(out, lanes), reduce_into(out, tail);
+  out.first_outside = first_outside;
+  return out;
 }
 
 }  // namespace siloflow::dem

@@ -66,6 +66,7 @@ template <typename Record>
 // instruction stream lets the core overlap their latencies.
 template <int N>
 struct Pack {
+  static constexpr int size = N;
   Lanes v[N];
 };
 template <int N>
@@ -113,6 +114,8 @@ SILOFLOW_PACK_BINARY(/)
   }
 SILOFLOW_PACK_COMPARE(<)
 SILOFLOW_PACK_COMPARE(>)
+SILOFLOW_PACK_COMPARE(<=)
+SILOFLOW_PACK_COMPARE(>=)
 #undef SILOFLOW_PACK_COMPARE
 
 template <int N>
