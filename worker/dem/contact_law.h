@@ -17,14 +17,14 @@ struct ContactForceT {
 };
 using ContactForce = ContactForceT<double>;
 
-// n: unit normal pointing towards bead i; overlap > 0; v: velocity of i's contact point relative to
-// the other body; xi: the tangential spring of this contact, updated in place; mu: Coulomb
-// friction.
+// n: unit normal pointing towards bead i (Vec3T<T>, or AlongY<T> for a plate); overlap > 0; v:
+// velocity of i's contact point relative to the other body; xi: the tangential spring of this
+// contact, updated in place; mu: Coulomb friction.
 //
 // Written without branches (selects instead): whether a contact slides is close to random, and a
 // mispredicted branch costs more than the arithmetic it would skip; lanes need selects anyway.
-template <typename T>
-[[gnu::always_inline]] inline ContactForceT<T> contact_force(const ContactConstants& c, Vec3T<T> n,
+template <typename T, typename Normal>
+[[gnu::always_inline]] inline ContactForceT<T> contact_force(const ContactConstants& c, Normal n,
                                                              T overlap, Vec3T<T> v, Vec3T<T>& xi,
                                                              double mu, double dt) {
   const T zero{}, one = zero + 1.0;

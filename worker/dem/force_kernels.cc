@@ -453,7 +453,7 @@ template <typename T>
   const auto near_plate = r.y < rad;  // y = 0; else perhaps y = gap
   const auto touch = or_masks(near_plate, r.y > dom.gap_cm - rad);
   const T zero{}, one = zero + 1.0;
-  const Vec3T<T> n{zero, select(near_plate, one, -one), zero};
+  const AlongY<T> n{select(near_plate, one, -one)};
   const T overlap = select(near_plate, rad - r.y, r.y - (dom.gap_cm - rad));
   const Vec3T<T> u = pv - rad * cross(pw, n);
   Vec3T<T> s{load_at<T>(a.plate_sx + i), load_at<T>(a.plate_sy + i), load_at<T>(a.plate_sz + i)};

@@ -37,6 +37,34 @@ template <typename T>
 [[gnu::always_inline]] inline Vec3T<T> cross(Vec3T<T> a, Vec3T<T> b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
+// The vector (0, y, 0): a plate's normal and its multiples. A contact law written for any normal
+// then skips the products with its zero components, which change no result but the sign of a
+// zero (x − 0 = x, 0 + x = x).
+template <typename T>
+struct AlongY {
+  T y{};
+};
+template <typename T>
+[[gnu::always_inline]] inline T dot(Vec3T<T> a, AlongY<T> b) {
+  return a.y * b.y;
+}
+template <typename S, typename T>
+[[gnu::always_inline]] inline AlongY<T> operator*(S s, AlongY<T> a) {
+  return {s * a.y};
+}
+template <typename T>
+[[gnu::always_inline]] inline Vec3T<T> operator-(Vec3T<T> a, AlongY<T> b) {
+  return {a.x, a.y - b.y, a.z};
+}
+template <typename T>
+[[gnu::always_inline]] inline Vec3T<T> operator+(AlongY<T> a, Vec3T<T> b) {
+  return {b.x, a.y + b.y, b.z};
+}
+template <typename T>
+[[gnu::always_inline]] inline Vec3T<T> cross(Vec3T<T> a, AlongY<T> b) {
+  return {-(a.z * b.y), T{}, a.x * b.y};
+}
+
 inline double norm(Vec3 a) {
   return std::sqrt(dot(a, a));
 }
