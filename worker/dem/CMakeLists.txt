@@ -7,10 +7,11 @@ add_library(siloflow_dem
   thread_team.cc
   simulation.cc
   simulation_state.cc
-  force_kernels.cc
+  pair_kernel.cc
+  bead_kernels.cc
 )
 target_include_directories(siloflow_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(siloflow_dem PUBLIC Threads::Threads)
 siloflow_warnings(siloflow_dem)
 # Lane-wise square roots become one vector instruction only when they need not set errno.
-set_source_files_properties(force_kernels.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(pair_kernel.cc bead_kernels.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
