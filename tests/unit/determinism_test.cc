@@ -53,5 +53,35 @@ TEST(Determinism, StepsInOneCallOrOneByOneGiveBitwiseIdenticalStates) {
   expect_identical(discharge(2), discharge(2, 1));
 }
 
+// A bed of several sweep chunks per thread (6000 beads), whose pair loads go round their rings
+// and cross from one thread's range to the next: a load overwritten too early, or read before it
+// is written, would make the thread counts and the ways of stepping disagree.
+Outcome wide_bed(int threads, std::int64_t chunk_steps) {
+  dem::SimulationConfig config;
+  config.silo.width_cm = 10.0;
+  config.silo.orifice_radius_cm = 1.0;
+  dem::FillSpec fill;
+  fill.bead_count = 6000;
+  fill.seed = 3;
+  dem::Simulation sim(config, dem::hexagonal_fill(config, fill), threads);
+  sim.advance(200);
+  sim.set_orifice_open(true);
+  Outcome out;
+  for (std::int64_t done = 0; done < 200; done += chunk_steps) sim.advance(chunk_steps);
+  out.beads = sim.beads();
+  return out;
+}
+
+TEST(Determinism, AWideBedGivesTheSameStateWithOneAndTwoThreadsAndStepByStep) {
+  const Outcome one = wide_bed(1, 200);
+  const Outcome two = wide_bed(2, 200), two_by_steps = wide_bed(2, 1);
+  ASSERT_EQ(one.beads.size(), two.beads.size());
+  EXPECT_EQ(0, std::memcmp(one.beads.data(), two.beads.data(),
+                           one.beads.size() * sizeof(dem::BeadState)));
+  ASSERT_EQ(one.beads.size(), two_by_steps.beads.size());
+  EXPECT_EQ(0, std::memcmp(one.beads.data(), two_by_steps.beads.data(),
+                           one.beads.size() * sizeof(dem::BeadState)));
+}
+
 }  // namespace
 }  // namespace siloflow

@@ -29,8 +29,9 @@ struct alignas(64) PairLoad {
 };
 
 // The half list's pairs (owner < partner in the sort order), structure of arrays: each pair's
-// tangential spring and its last load. `load` has one record more than there are pairs, always
-// zero, for the padding of the incidence table.
+// tangential spring; and the slots of the pairs' last loads, which the engine lays out (a slot
+// may serve several pairs in turn), the last one always zero, for the padding of the incidence
+// table.
 struct PairArrays {
   std::vector<std::uint32_t> owner, partner;
   std::array<std::vector<double>, 3> spring;
@@ -40,20 +41,22 @@ struct PairArrays {
   std::size_t bytes() const;
 };
 
-// Each bead's pairs, `width` entries per bead: 2p for a pair p it owns, 2p + 1 for one it is the
-// partner of, padded with the zero record (2 × pairs). Fixed-width rows keep the loop that sums
-// them free of data-dependent exits.
+// Each bead's pairs, `width` entries per bead: 2s for a pair it owns whose load is in slot s,
+// 2s + 1 for one it is the partner of, padded with the zero slot. Fixed-width rows keep the loop
+// that sums them free of data-dependent exits.
 struct IncidenceTable {
   std::vector<std::uint32_t> entry;
   std::size_t width = 0;
-  void build(const PairArrays& pairs, std::size_t beads);
+  // slot: where each pair's load is in PairArrays::load; zero_slot: a record that stays zero.
+  void build(const PairArrays& pairs, std::size_t beads, const std::vector<std::uint32_t>& slot,
+             std::uint32_t zero_slot);
   std::size_t bytes() const { return entry.capacity() * sizeof(std::uint32_t); }
 };
 
-// Pairs [first, last): forces, torques and springs written to `pairs`. Returns the largest
-// overlap (cm).
+// Pairs [first, last): springs updated in `pairs`, loads written to load[0, last − first).
+// Returns the largest overlap (cm).
 double pair_forces(const ContactConstants& c, double dt, const MotionState* motion,
-                   PairArrays& pairs, std::size_t first, std::size_t last);
+                   PairArrays& pairs, std::size_t first, std::size_t last, PairLoad* load);
 
 // The beads, structure of arrays, as the first half of a step reads and writes them.
 struct BeadArrays {

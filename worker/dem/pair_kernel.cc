@@ -18,8 +18,6 @@ void PairArrays::resize(std::size_t pairs) {
   owner.resize(pairs);
   partner.resize(pairs);
   for (auto& a : spring) a.resize(pairs);
-  load.resize(pairs + 1);
-  load[pairs] = PairLoad{};
 }
 
 std::size_t PairArrays::bytes() const {
@@ -27,22 +25,23 @@ std::size_t PairArrays::bytes() const {
          3 * spring[0].capacity() * sizeof(double) + load.capacity() * sizeof(PairLoad);
 }
 
-void IncidenceTable::build(const PairArrays& pairs, std::size_t beads) {
+void IncidenceTable::build(const PairArrays& pairs, std::size_t beads,
+                           const std::vector<std::uint32_t>& slot, std::uint32_t zero_slot) {
   const std::size_t np = pairs.size();
   std::vector<std::uint32_t> count(beads, 0);
   for (std::size_t p = 0; p < np; ++p) ++count[pairs.owner[p]], ++count[pairs.partner[p]];
   width = 0;
   for (const std::uint32_t k : count) width = std::max<std::size_t>(width, k);
-  entry.assign(beads * width, static_cast<std::uint32_t>(2 * np));
+  entry.assign(beads * width, 2 * zero_slot);
   std::fill(count.begin(), count.end(), 0);
   // Owned pairs first (they come in pair order, by owner), then the partnered ones in pair order.
   for (std::size_t p = 0; p < np; ++p) {
     const std::uint32_t i = pairs.owner[p];
-    entry[i * width + count[i]++] = static_cast<std::uint32_t>(2 * p);
+    entry[i * width + count[i]++] = 2 * slot[p];
   }
   for (std::size_t p = 0; p < np; ++p) {
     const std::uint32_t j = pairs.partner[p];
-    entry[j * width + count[j]++] = static_cast<std::uint32_t>(2 * p + 1);
+    entry[j * width + count[j]++] = 2 * slot[p] + 1;
   }
 }
 
@@ -164,7 +163,7 @@ template <int N>
     Lanes fr[kLanes], tr[kLanes];
     simd::transpose(fc, fr);
     simd::transpose(tc, tr);
-    PairLoad* out = load + at + static_cast<std::size_t>(k * kLanes);
+    PairLoad* out = load + static_cast<std::size_t>(k * kLanes);
     for (int q = 0; q < kLanes; ++q) {
       simd::store(out[q].force, fr[q]);
       simd::store(out[q].torque, tr[q]);
@@ -184,23 +183,23 @@ struct PairTail {
 
 SILOFLOW_KERNEL
 double pair_forces(const ContactConstants& constants, double dt, const MotionState* motion,
-                   PairArrays& pairs, std::size_t first, std::size_t last) {
+                   PairArrays& pairs, std::size_t first, std::size_t last, PairLoad* load) {
   // A local copy: the compiler then knows the stores below cannot change the constants and keeps
   // them in registers instead of reloading them for every block.
   const ContactConstants c = constants;
   const std::array<double*, 3> spring{pairs.spring[0].data(), pairs.spring[1].data(),
                                       pairs.spring[2].data()};
-  PairLoad* load = pairs.load.data();
   const std::uint32_t* owner = pairs.owner.data();
   const std::uint32_t* partner = pairs.partner.data();
   Lanes max_overlap{};
   std::size_t p = first;
   for (; p + kBlocksInFlight * kLanes <= last; p += kBlocksInFlight * kLanes) {
-    pair_block<kBlocksInFlight>(c, dt, motion, owner + p, partner + p, spring, load, p,
-                                max_overlap);
+    pair_block<kBlocksInFlight>(c, dt, motion, owner + p, partner + p, spring, load + (p - first),
+                                p, max_overlap);
   }
   for (; p + kLanes <= last; p += kLanes) {
-    pair_block<1>(c, dt, motion, owner + p, partner + p, spring, load, p, max_overlap);
+    pair_block<1>(c, dt, motion, owner + p, partner + p, spring, load + (p - first), p,
+                  max_overlap);
   }
   if (p < last) {
     PairTail tail;
@@ -214,7 +213,7 @@ double pair_forces(const ContactConstants& constants, double dt, const MotionSta
                   {tail.spring[0], tail.spring[1], tail.spring[2]}, tail.load, 0, max_overlap);
     for (std::size_t k = 0; k < count; ++k) {
       for (int a = 0; a < 3; ++a) spring[a][p + k] = tail.spring[a][k];
-      load[p + k] = tail.load[k];
+      load[p - first + k] = tail.load[k];
     }
   }
   return simd::max_lane(max_overlap);

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <sstream>
 
 #include "worker/dem/contact_law.h"
@@ -77,18 +78,127 @@ void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
   start_bookkeeping(tid, out, step_now);
 }
 
-// The second half of the step now ending and the first half of the next in one pass over the
-// beads (force_kernels.h), then the crossings of the one and the other.
-void Simulation::Impl::finish_and_start(int tid, std::int64_t next_step) {
+// The pairs and walls of the step now, its second half-kick and, when there is a next step, its
+// first half, chunk by chunk: a chunk's pair loads are summed while they are still in cache, and
+// their ring of slots is reused by the chunks after, so that they never travel to memory. A chunk
+// can be finished as soon as its pairs are, since a bead's pairs are the ones it owns and the ones
+// owned by beads before it. The head of a thread's range (the beads that are partners of earlier
+// threads' pairs) is finished after the barrier, once those pairs are done; its own pairs come
+// first, before any bead they reach has moved on.
+void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  const std::size_t b = begin(tid), h = head_end[static_cast<std::size_t>(tid)], e = end(tid);
+  const bool drift = next_step.has_value();
   watch_crossings(tid);
   ts.candidates.clear();
-  const DriftOutcome out =
-      kick_and_drift(c, dt, drift_domain(), bead_arrays(), pairs, incidences,
-                     c.mass_g * kGravity_cm_s2, begin(tid), end(tid), ts.watch_bead.data(),
-                     ts.watch_bead.size(), ts.watched.data(), ts.candidates);
+  ts.wall_force.fill(Vec3{});
+  ts.wall_force[kWallKindCount] = ts.plate_load;
+  double max_overlap = ts.plate_overlap;
+  DriftOutcome out;
+  pair_loads(b, h, max_overlap);
+  for (std::size_t c0 = h; c0 < e; c0 += kSweepChunk) {
+    const std::size_t c1 = std::min(c0 + kSweepChunk, e);
+    pair_loads(c0, c1, max_overlap);
+    max_overlap = std::max(max_overlap, wall_forces(ts, c0, c1));
+    finish_range(ts, c0, c1, drift, out);
+  }
+  team.barrier();
+  max_overlap = std::max(max_overlap, wall_forces(ts, b, h));
+  finish_range(ts, b, h, drift, out);
+  ts.max_overlap = max_overlap;
   complete_crossings(tid);
-  start_bookkeeping(tid, out, next_step);
+  if (!drift) return;
+  // The head's crossings were found last: back to bead order.
+  std::sort(
+      ts.candidates.begin(), ts.candidates.end(),
+      [](const CrossingCandidate& p, const CrossingCandidate& q) { return p.index < q.index; });
+  start_bookkeeping(tid, out, *next_step);
+}
+
+// The pairs owned by beads [first, last) through the lane kernel, in runs of consecutive slots (a
+// ring wraps at most once in a run).
+void Simulation::Impl::pair_loads(std::size_t first, std::size_t last, double& max_overlap) {
+  const std::size_t end_pair = pair_offset[last];
+  for (std::size_t p = pair_offset[first]; p < end_pair;) {
+    const std::size_t slot = pair_slot[p];
+    std::size_t run = 1;
+    while (p + run < end_pair && pair_slot[p + run] == slot + run) ++run;
+    max_overlap = std::max(max_overlap, pair_forces(c, dt, motion.data(), pairs, p, p + run,
+                                                    pairs.load.data() + slot));
+    p += run;
+  }
+}
+
+// Beads [first, last) of a sweep: the second half-kick, with the first half of the next step
+// when `drift`; the watched beads' end of step, and the outcome merged into `out`.
+void Simulation::Impl::finish_range(ThreadScratch& ts, std::size_t first, std::size_t last,
+                                    bool drift, DriftOutcome& out) {
+  if (first >= last) return;
+  const auto from = std::lower_bound(ts.watch_bead.begin(), ts.watch_bead.end(), first);
+  const auto to = std::lower_bound(from, ts.watch_bead.end(), last);
+  const auto offset = from - ts.watch_bead.begin();
+  const double weight = c.mass_g * kGravity_cm_s2;
+  if (!drift) {
+    const KickArrays beads{vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data(),
+                           fx.data(), fy.data(), fz.data(), tx.data(), ty.data(), tz.data()};
+    second_half_kick(beads, pairs, incidences, half_dt * inv_mass, half_dt * inv_inertia, weight,
+                     first, last);
+    for (auto k = from; k != to; ++k) {
+      ts.watched[static_cast<std::size_t>(k - ts.watch_bead.begin())] = {vx[*k], vz[*k], z[*k]};
+    }
+    return;
+  }
+  const DriftOutcome part =
+      kick_and_drift(c, dt, drift_domain(), bead_arrays(), pairs, incidences, weight, first, last,
+                     ts.watch_bead.data() + offset, static_cast<std::size_t>(to - from),
+                     ts.watched.data() + offset, ts.candidates);
+  out.max_displacement2 = std::max(out.max_displacement2, part.max_displacement2);
+  out.max_overlap = std::max(out.max_overlap, part.max_overlap);
+  for (std::size_t k = 0; k < 3; ++k) out.plate_load[k] += part.plate_load[k];
+  if (part.first_outside && (!out.first_outside || *part.first_outside < *out.first_outside)) {
+    out.first_outside = part.first_outside;
+  }
+}
+
+// After a new list: each thread's head, the slot of every pair's load, and the incidence table
+// that reads them. A thread's ring holds as many loads as are written, in its sweep, between a
+// load and the last time a bead reads it: the bead's chunk, or a later thread's head.
+void Simulation::Impl::lay_out_pair_loads() {
+  const auto nt = static_cast<std::size_t>(team.size());
+  head_end.assign(nt, 0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const int ti = static_cast<int>(t);
+    std::size_t h = begin(ti);
+    for (std::size_t p = 0; p < pair_offset[begin(ti)]; ++p) {
+      h = std::max<std::size_t>(h, pairs.partner[p] + 1);
+    }
+    head_end[t] = std::min(h, end(ti));
+  }
+  pair_slot.resize(pairs.size());
+  std::size_t next = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::size_t b = begin(static_cast<int>(t)), h = head_end[t], e = end(static_cast<int>(t));
+    for (std::size_t p = pair_offset[b]; p < pair_offset[h]; ++p) {
+      pair_slot[p] = static_cast<std::uint32_t>(next++);
+    }
+    const std::size_t first = pair_offset[h], last = pair_offset[e];
+    const auto written_by_then = [&](std::size_t bead) {
+      if (bead >= e) return last;
+      return static_cast<std::size_t>(
+          pair_offset[std::min(h + ((bead - h) / kSweepChunk + 1) * kSweepChunk, e)]);
+    };
+    std::size_t size = 0;
+    for (std::size_t p = first; p < last; ++p) {
+      size = std::max(
+          {size, written_by_then(pairs.owner[p]) - p, written_by_then(pairs.partner[p]) - p});
+    }
+    for (std::size_t p = first; p < last; ++p) {
+      pair_slot[p] = static_cast<std::uint32_t>(next + (p - first) % size);
+    }
+    next += size;
+  }
+  pairs.load.assign(next + 1, PairLoad{});  // the last one stays zero
+  incidences.build(pairs, n, pair_slot, static_cast<std::uint32_t>(next));
 }
 
 // What the first half of a step found: the flags every thread reads after the barrier, and the
@@ -109,17 +219,10 @@ void Simulation::Impl::start_bookkeeping(int tid, const DriftOutcome& out, std::
   ts.candidates.clear();
 }
 
-// The pairs in the lane kernel (force_kernels.h), then the walls, which few beads touch. Every
-// bead's plate force (from integrate_first) and wall force land in f, t; its pairs are summed in
-// finish_step.
-void Simulation::Impl::compute_forces(int tid) {
-  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  ts.wall_force.fill(Vec3{});
-  ts.wall_force[kWallKindCount] = ts.plate_load;
-  const std::size_t b = begin(tid), e = end(tid);
-  double max_overlap = std::max(
-      ts.plate_overlap, pair_forces(c, dt, motion.data(), pairs, pair_offset[b], pair_offset[e]));
-
+// The walls of beads [b, e), which few beads touch: their force and torque added to f, t, their
+// load to the thread's wall forces. Returns the largest overlap.
+double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size_t e) {
+  double max_overlap = 0.0;
   const double rad = c.radius_cm, mu = c.friction;
   for (std::size_t i = b; i < e; ++i) {
     if (wall_seg[i * kWallSlots] < 0) continue;
@@ -165,24 +268,7 @@ void Simulation::Impl::compute_forces(int tid) {
     fx[i] = force.x, fy[i] = force.y, fz[i] = force.z;
     tx[i] = torque.x, ty[i] = torque.y, tz[i] = torque.z;
   }
-  ts.max_overlap = max_overlap;
-}
-
-void Simulation::Impl::finish_step(int tid) {
-  const double hk = half_dt * inv_mass, hr = half_dt * inv_inertia;
-  const double weight = c.mass_g * kGravity_cm_s2;
-  // Plates and walls, then the bead's pairs in its incidence order: always the same order,
-  // whatever the thread count.
-  const KickArrays beads{vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data(),
-                         fx.data(), fy.data(), fz.data(), tx.data(), ty.data(), tz.data()};
-  second_half_kick(beads, pairs, incidences, hk, hr, weight, begin(tid), end(tid));
-  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  watch_crossings(tid);
-  for (std::size_t k = 0; k < ts.watch_bead.size(); ++k) {
-    const std::uint32_t i = ts.watch_bead[k];
-    ts.watched[k] = {vx[i], vz[i], z[i]};
-  }
-  complete_crossings(tid);
+  return max_overlap;
 }
 
 // This thread's beads among the step's crossings, in bead order (a rebuild renumbers them).
@@ -229,16 +315,25 @@ void Simulation::Impl::complete_crossings(int tid) {
   }
 }
 
+bool Simulation::Impl::overlap_exceeded() const {
+  for (const ThreadScratch& ts : scratch) {
+    if (ts.max_overlap > config.numerics.max_overlap_over_d * c.diameter_cm) return true;
+  }
+  return false;
+}
+
 void Simulation::Impl::body(int tid, std::int64_t steps) {
   const double trigger2 = 0.25 * skin_cm * skin_cm;
   const std::size_t nt = scratch.size();
   const std::int64_t first_step = step;
   if (tid == 0) steps_done = 0;
-  // Each pass over the beads after the first finishes one step and starts the next.
+  // Each sweep over the beads but the last finishes one step and starts the next.
   integrate_first(tid, first_step);
   for (std::int64_t s = 0; s < steps; ++s) {
     team.barrier();
-    // Every thread reads the same flags and so takes the same branch.
+    // Every thread reads the same flags and so takes the same branch. The last sweep's overlap
+    // came before its drift.
+    if (s > 0 && overlap_exceeded()) return;
     double maxd2 = 0.0;
     for (std::size_t t = 0; t < nt; ++t) {
       if (scratch[t].bad_index != kNone) return;
@@ -254,16 +349,8 @@ void Simulation::Impl::body(int tid, std::int64_t steps) {
       }
     }
     if (rebuild_needed || maxd2 > trigger2) rebuild(tid);
-    compute_forces(tid);
-    team.barrier();
-    for (std::size_t t = 0; t < nt; ++t) {
-      if (scratch[t].max_overlap > config.numerics.max_overlap_over_d * c.diameter_cm) return;
-    }
-    if (s + 1 < steps) {
-      finish_and_start(tid, first_step + s + 1);
-    } else {
-      finish_step(tid);
-    }
+    const bool last = s + 1 == steps;
+    sweep(tid, last ? std::optional<std::int64_t>{} : first_step + s + 1);
     if (tid == 0) steps_done = s + 1;
   }
 }
@@ -290,7 +377,7 @@ void Simulation::Impl::rebuild(int tid) {
   rebuild_fill(tid);
   team.barrier();
   if (tid == 0) {
-    incidences.build(pairs, n);
+    lay_out_pair_loads();
     rebuild_needed = false;
     walls_changed = false;
     ++rebuilds;
@@ -567,9 +654,6 @@ void Simulation::advance(std::int64_t steps) {
     return a.step != b.step ? a.step < b.step : a.sequence < b.sequence;
   });
   for (const auto& f : done) s.crossings.push_back(f.crossing);
-  for (const auto& ts : s.scratch) {
-    if (ts.bad_index != kNone) s.fail_bad_bead(ts.bad_index);
-  }
   if (s.wall_overflow.load()) {
     throw SimulationError("a bead is near more than three walls at once; the silo is too small");
   }
@@ -580,6 +664,10 @@ void Simulation::advance(std::int64_t steps) {
       << s.last_max_overlap / s.c.diameter_cm << " d exceeds the bound of "
       << s.config.numerics.max_overlap_over_d << " d; try a smaller time step";
     throw SimulationError(m.str());
+  }
+  // After the overlap: in a sweep the pairs come before the drift.
+  for (const auto& ts : s.scratch) {
+    if (ts.bad_index != kNone) s.fail_bad_bead(ts.bad_index);
   }
 }
 
@@ -683,7 +771,7 @@ std::size_t Simulation::memory_bytes() const {
   auto add = [&](const auto& v) { bytes += v.capacity() * sizeof(v[0]); };
   for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) add(*f);
   add(s.id), add(s.crossed), add(s.wall_seg), add(s.wall_xi);
-  add(s.pair_offset);
+  add(s.pair_offset), add(s.pair_slot);
   bytes += s.pairs.bytes() + s.incidences.bytes();
   add(s.motion);
   add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);

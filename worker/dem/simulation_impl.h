@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "worker/dem/force_kernels.h"
@@ -18,6 +19,9 @@ namespace detail {
 
 constexpr int kWallSlots = 3;  // segments a bead can be near at once (a corner has two)
 constexpr std::uint32_t kNone = 0xffffffffu;
+// Beads per chunk of a sweep: their pairs' loads (some 190 kB) stay in a core's L2 cache until the
+// second half-kick sums them.
+constexpr std::size_t kSweepChunk = 1024;
 
 // An exit-line crossing seen in the first half of a step, completed once the step's final velocity
 // is known.
@@ -96,6 +100,11 @@ struct Simulation::Impl {
   std::vector<std::uint32_t> pair_offset;
   PairArrays pairs;
   IncidenceTable incidences;
+  // Where each pair's load goes (Impl::sweep): per thread, a ring for the pairs of the beads past
+  // its head, reused chunk after chunk once no bead needs a record any more, and a slot each for
+  // its head's pairs; the last slot stays zero.
+  std::vector<std::size_t> head_end;     // per thread
+  std::vector<std::uint32_t> pair_slot;  // per pair
 
   // Rebuild scratch.
   std::vector<std::uint32_t> order, old_to_new, cell_of, cell_start, counts;
@@ -132,9 +141,14 @@ struct Simulation::Impl {
   void setup(const std::vector<BeadState>& beads);
   void body(int tid, std::int64_t steps);
   void integrate_first(int tid, std::int64_t step_now);
-  void compute_forces(int tid);
-  void finish_step(int tid);
-  void finish_and_start(int tid, std::int64_t next_step);  // finish_step + integrate_first
+  // The rest of the step, and the first half of next_step when there is one.
+  void sweep(int tid, std::optional<std::int64_t> next_step);
+  void pair_loads(std::size_t first_bead, std::size_t last_bead, double& max_overlap);
+  void finish_range(detail::ThreadScratch& ts, std::size_t first, std::size_t last, bool drift,
+                    DriftOutcome& out);
+  double wall_forces(detail::ThreadScratch& ts, std::size_t first, std::size_t last);
+  void lay_out_pair_loads();  // after a new list: heads, rings, incidence table
+  bool overlap_exceeded() const;
   void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now);
   void watch_crossings(int tid);
   void complete_crossings(int tid);

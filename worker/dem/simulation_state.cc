@@ -117,7 +117,7 @@ void Simulation::restore_state(StateReader& in) {
               s.pairs.owner.begin() + s.pair_offset[i + 1], static_cast<std::uint32_t>(i));
   }
   s.motion.assign(n, MotionState{});
-  s.incidences.build(s.pairs, n);
+  s.lay_out_pair_loads();
   s.wall_overflow = false;
   s.pending.clear();
 }
