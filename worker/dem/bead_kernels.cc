@@ -27,10 +27,10 @@ constexpr int kBeadBlocksInFlight = 2;
 template <int N>
 using Pack = simd::Pack<N>;
 
-// One bead (T = double) or kLanes consecutive beads (T = Lanes) of drift_and_plates, with the same
-// operations either way. The blocks are always inlined: each instruction-set clone of a kernel
-// must get its own copy, not share one compiled for the baseline.
-// (T = Pack<N>: N × kLanes consecutive beads in lockstep, as in the pair kernel.)
+// One bead (T = double), kLanes consecutive beads (T = Lanes) or N × kLanes in lockstep
+// (T = Pack<N>), with the same operations each way. The blocks are always inlined: each
+// instruction-set clone of a kernel must get its own copy, not share one compiled for the
+// baseline.
 template <typename T>
 constexpr int width_of() {
   if constexpr (std::is_same_v<T, double>) {
