@@ -17,16 +17,18 @@ struct Outcome {
   std::vector<dem::ExitCrossing> crossings;
 };
 
-Outcome discharge(int threads, std::int64_t chunk_steps = 3000) {
-  const dem::SimulationConfig config = testing::small_reinjecting_hopper(7);
+// settle_steps with the orifice closed, then flow_steps with it open, in calls of chunk_steps.
+Outcome run(const dem::SimulationConfig& config, std::int64_t bead_count, std::uint64_t fill_seed,
+            int threads, std::int64_t settle_steps, std::int64_t flow_steps,
+            std::int64_t chunk_steps) {
   dem::FillSpec fill;
-  fill.bead_count = 700;
-  fill.seed = 7;
+  fill.bead_count = bead_count;
+  fill.seed = fill_seed;
   dem::Simulation sim(config, dem::hexagonal_fill(config, fill), threads);
-  sim.advance(6000);
+  sim.advance(settle_steps);
   sim.set_orifice_open(true);
   Outcome out;
-  for (std::int64_t done = 0; done < 18000; done += chunk_steps) {
+  for (std::int64_t done = 0; done < flow_steps; done += chunk_steps) {
     sim.advance(chunk_steps);
     const auto c = sim.take_crossings();
     out.crossings.insert(out.crossings.end(), c.begin(), c.end());
@@ -35,11 +37,19 @@ Outcome discharge(int threads, std::int64_t chunk_steps = 3000) {
   return out;
 }
 
-void expect_identical(const Outcome& one, const Outcome& two) {
+Outcome discharge(int threads, std::int64_t chunk_steps = 3000) {
+  return run(testing::small_reinjecting_hopper(7), 700, 7, threads, 6000, 18000, chunk_steps);
+}
+
+void expect_same_beads(const Outcome& one, const Outcome& two) {
   ASSERT_EQ(one.beads.size(), two.beads.size());
-  ASSERT_GT(one.crossings.size(), 0u) << "the test should exercise crossings and reinjection";
   EXPECT_EQ(0, std::memcmp(one.beads.data(), two.beads.data(),
                            one.beads.size() * sizeof(dem::BeadState)));
+}
+
+void expect_identical(const Outcome& one, const Outcome& two) {
+  expect_same_beads(one, two);
+  ASSERT_GT(one.crossings.size(), 0u) << "the test should exercise crossings and reinjection";
   ASSERT_EQ(one.crossings.size(), two.crossings.size());
   EXPECT_EQ(0, std::memcmp(one.crossings.data(), two.crossings.data(),
                            one.crossings.size() * sizeof(dem::ExitCrossing)));
@@ -60,27 +70,13 @@ Outcome wide_bed(int threads, std::int64_t chunk_steps) {
   dem::SimulationConfig config;
   config.silo.width_cm = 10.0;
   config.silo.orifice_radius_cm = 1.0;
-  dem::FillSpec fill;
-  fill.bead_count = 6000;
-  fill.seed = 3;
-  dem::Simulation sim(config, dem::hexagonal_fill(config, fill), threads);
-  sim.advance(200);
-  sim.set_orifice_open(true);
-  Outcome out;
-  for (std::int64_t done = 0; done < 200; done += chunk_steps) sim.advance(chunk_steps);
-  out.beads = sim.beads();
-  return out;
+  return run(config, 6000, 3, threads, 200, 200, chunk_steps);
 }
 
 TEST(Determinism, AWideBedGivesTheSameStateWithOneAndTwoThreadsAndStepByStep) {
   const Outcome one = wide_bed(1, 200);
-  const Outcome two = wide_bed(2, 200), two_by_steps = wide_bed(2, 1);
-  ASSERT_EQ(one.beads.size(), two.beads.size());
-  EXPECT_EQ(0, std::memcmp(one.beads.data(), two.beads.data(),
-                           one.beads.size() * sizeof(dem::BeadState)));
-  ASSERT_EQ(one.beads.size(), two_by_steps.beads.size());
-  EXPECT_EQ(0, std::memcmp(one.beads.data(), two_by_steps.beads.data(),
-                           one.beads.size() * sizeof(dem::BeadState)));
+  expect_same_beads(one, wide_bed(2, 200));
+  expect_same_beads(one, wide_bed(2, 1));
 }
 
 }  // namespace
