@@ -48,20 +48,15 @@ template <typename T>
   } else if constexpr (std::is_same_v<T, Lanes>) {
     return simd::load(p);
   } else {
-    T r;
-    for (int k = 0; k < T::size; ++k) r.v[k] = simd::load(p + k * kLanes);
-    return r;
+    return simd::load_pack<T::size>(p);
   }
 }
 [[gnu::always_inline]] inline void store_at(double* p, double v) {
   *p = v;
 }
-[[gnu::always_inline]] inline void store_at(double* p, Lanes v) {
+template <typename T>
+[[gnu::always_inline]] inline void store_at(double* p, T v) {
   simd::store(p, v);
-}
-template <int N>
-[[gnu::always_inline]] inline void store_at(double* p, Pack<N> v) {
-  for (int k = 0; k < N; ++k) simd::store(p + k * kLanes, v.v[k]);
 }
 [[gnu::always_inline]] inline double lane(double v, int) {
   return v;
@@ -163,13 +158,9 @@ template <int N>
   }
 }
 template <int N>
-[[gnu::always_inline]] inline Vec3T<Lanes> part(const Vec3T<Pack<N>>& a, int k) {
-  return {a.x.v[k], a.y.v[k], a.z.v[k]};
-}
-template <int N>
 [[gnu::always_inline]] inline void store_motion(MotionState* m, const Vec3T<Pack<N>>& r,
                                                 const Vec3T<Pack<N>>& v, const Vec3T<Pack<N>>& w) {
-  for (int k = 0; k < N; ++k) store_motion(m + k * kLanes, part(r, k), part(v, k), part(w, k));
+  for (int k = 0; k < N; ++k) store_motion(m + k * kLanes, block(r, k), block(v, k), block(w, k));
 }
 
 template <typename T>
@@ -283,7 +274,7 @@ template <int N>
                                                const DriftAccumulator<Pack<N>>& a) {
   for (int k = 0; k < N; ++k) {
     reduce_into(out, DriftAccumulator<Lanes>{a.max_displacement2.v[k], a.max_overlap.v[k],
-                                             part(a.plate_load, k)});
+                                             block(a.plate_load, k)});
   }
 }
 
@@ -348,8 +339,7 @@ template <typename T>
     for (int k = 0; k < T::size; ++k) {
       Vec3T<Lanes> f4, t4;
       pair_sums(in, i + static_cast<std::size_t>(k * kLanes), f4, t4);
-      pf.x.v[k] = f4.x, pf.y.v[k] = f4.y, pf.z.v[k] = f4.z;
-      pt.x.v[k] = t4.x, pt.y.v[k] = t4.y, pt.z.v[k] = t4.z;
+      set_block(pf, k, f4), set_block(pt, k, t4);
     }
   }
   StepLoad<T> out;
@@ -380,7 +370,7 @@ template <typename T>
   constexpr std::size_t lanes = width_of<T>();
   for (; next < count && watch[next] < i + lanes; ++next) {
     const int k = static_cast<int>(watch[next] - i);
-    out[next] = {lane(s.v.x, k), lane(s.v.z, k), a.z[watch[next]]};
+    out[next] = {lane(s.v.x, k), lane(s.v.z, k), a.z[watch[next]]};  // z: not yet drifted
   }
 }
 
@@ -410,18 +400,28 @@ DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, cons
 }
 
 SILOFLOW_KERNEL
-void second_half_kick(const KickArrays& a, const PairArrays& pairs,
-                      const IncidenceTable& incidences, double hk, double hr, double weight,
-                      std::size_t first, std::size_t last) {
-  const KickInput in{pairs.load.data(), incidences.entry.data(), incidences.width, hk, hr, weight};
+void second_half_kick(const Domain& domain, const BeadArrays& a, const PairArrays& pairs,
+                      const IncidenceTable& incidences, double weight, std::size_t first,
+                      std::size_t last, const std::uint32_t* watch, std::size_t watch_count,
+                      StepEnd* watched) {
+  const KickInput in{pairs.load.data(),     incidences.entry.data(), incidences.width,
+                     domain.kick_per_force, domain.kick_per_torque,  weight};
   double* const f[3] = {a.fx, a.fy, a.fz};
   double* const t[3] = {a.tx, a.ty, a.tz};
   double* const v[3] = {a.vx, a.vy, a.vz};
   double* const w[3] = {a.wx, a.wy, a.wz};
+  std::size_t next_watched = 0;
   std::size_t i = first;
-  for (; i + kLanes <= last; i += kLanes)
-    store_step(f, t, v, w, i, kick_block<Lanes>(in, f, t, v, w, i));
-  for (; i < last; ++i) store_step(f, t, v, w, i, kick_block<double>(in, f, t, v, w, i));
+  for (; i + kLanes <= last; i += kLanes) {
+    const StepLoad<Lanes> end = kick_block<Lanes>(in, f, t, v, w, i);
+    report_watched(end, a, i, watch, watch_count, next_watched, watched);
+    store_step(f, t, v, w, i, end);
+  }
+  for (; i < last; ++i) {
+    const StepLoad<double> end = kick_block<double>(in, f, t, v, w, i);
+    report_watched(end, a, i, watch, watch_count, next_watched, watched);
+    store_step(f, t, v, w, i, end);
+  }
 }
 
 SILOFLOW_KERNEL

@@ -97,28 +97,22 @@ DriftOutcome drift_and_plates(const ContactConstants& c, double dt, const Domain
                               const BeadArrays& beads, std::size_t first, std::size_t last,
                               std::vector<CrossingCandidate>& crossings);
 
-// The beads as the second half of a step reads and writes them.
-struct KickArrays {
-  double *vx, *vy, *vz, *wx, *wy, *wz;
-  // In: the plates' and walls' force and torque; out: the step's total.
-  double *fx, *fy, *fz, *tx, *ty, *tz;
-};
-
-// Beads [first, last): each bead's pair loads summed in its incidence order, added to its plate and
-// wall loads and its weight (dyn), and the second half-kick (dt/2m, dt/2I).
-void second_half_kick(const KickArrays& beads, const PairArrays& pairs,
-                      const IncidenceTable& incidences, double kick_per_force,
-                      double kick_per_torque, double weight_dyn, std::size_t first,
-                      std::size_t last);
-
 // What completing an exit-line crossing needs of the end of the step: vx, vz (cm/s), z (cm).
 struct StepEnd {
   double vx, vz, z;
 };
 
+// Beads [first, last): each bead's pair loads summed in its incidence order, added to its plate and
+// wall loads (in f, t, which then hold the step's total) and its weight (dyn), and the second
+// half-kick (domain's dt/2m, dt/2I). The end of the step of the `watch` beads (sorted, in
+// [first, last)) goes to `watched`.
+void second_half_kick(const Domain& domain, const BeadArrays& beads, const PairArrays& pairs,
+                      const IncidenceTable& incidences, double weight_dyn, std::size_t first,
+                      std::size_t last, const std::uint32_t* watch, std::size_t watch_count,
+                      StepEnd* watched);
+
 // second_half_kick of one step fused with drift_and_plates of the next, bead by bead (the kick's
-// force and velocities stay in registers), with the same results as the two in turn. The end of
-// the step of the `watch` beads (sorted, in [first, last)) goes to `watched`.
+// force and velocities stay in registers), with the same results as the two in turn.
 DriftOutcome kick_and_drift(const ContactConstants& c, double dt, const Domain& domain,
                             const BeadArrays& beads, const PairArrays& pairs,
                             const IncidenceTable& incidences, double weight_dyn, std::size_t first,

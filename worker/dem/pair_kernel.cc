@@ -86,23 +86,14 @@ template <int N>
 template <int N>
 [[gnu::always_inline]] inline Vec3T<Pack<N>> load3(const std::array<double*, 3>& a,
                                                    std::size_t at) {
-  Vec3T<Pack<N>> v;
-  for (int k = 0; k < N; ++k) {
-    const std::size_t o = at + static_cast<std::size_t>(k * kLanes);
-    v.x.v[k] = simd::load(a[0] + o), v.y.v[k] = simd::load(a[1] + o),
-    v.z.v[k] = simd::load(a[2] + o);
-  }
-  return v;
+  return {simd::load_pack<N>(a[0] + at), simd::load_pack<N>(a[1] + at),
+          simd::load_pack<N>(a[2] + at)};
 }
 
 template <int N>
 [[gnu::always_inline]] inline void store3(const std::array<double*, 3>& a, std::size_t at,
                                           Vec3T<Pack<N>> v) {
-  for (int k = 0; k < N; ++k) {
-    const std::size_t o = at + static_cast<std::size_t>(k * kLanes);
-    simd::store(a[0] + o, v.x.v[k]), simd::store(a[1] + o, v.y.v[k]),
-        simd::store(a[2] + o, v.z.v[k]);
-  }
+  simd::store(a[0] + at, v.x), simd::store(a[1] + at, v.y), simd::store(a[2] + at, v.z);
 }
 
 // What a pair's contact law needs of its two beads: r_i − r_j, v_i − v_j and ω_i + ω_j, taken
@@ -119,10 +110,7 @@ template <int N>
   RelativeMotion<N> g;
   for (int k = 0; k < N; ++k) {
     const Gathered i = gather(m, owner + k * kLanes), j = gather(m, partner + k * kLanes);
-    const Vec3T<Lanes> dr = i.r - j.r, dv = i.v - j.v, ws = i.w + j.w;
-    g.dr.x.v[k] = dr.x, g.dr.y.v[k] = dr.y, g.dr.z.v[k] = dr.z;
-    g.dv.x.v[k] = dv.x, g.dv.y.v[k] = dv.y, g.dv.z.v[k] = dv.z;
-    g.ws.x.v[k] = ws.x, g.ws.y.v[k] = ws.y, g.ws.z.v[k] = ws.z;
+    set_block(g.dr, k, i.r - j.r), set_block(g.dv, k, i.v - j.v), set_block(g.ws, k, i.w + j.w);
   }
   return g;
 }

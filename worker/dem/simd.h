@@ -74,55 +74,54 @@ struct PackMask {
   Mask v[N];
 };
 
-#define SILOFLOW_PACK_BINARY(op)                                            \
-  template <int N>                                                          \
-  [[gnu::always_inline]] inline Pack<N> operator op(Pack<N> a, Pack<N> b) { \
-    Pack<N> r;                                                              \
-    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];                  \
-    return r;                                                               \
-  }                                                                         \
-  template <int N>                                                          \
-  [[gnu::always_inline]] inline Pack<N> operator op(double a, Pack<N> b) {  \
-    Pack<N> r;                                                              \
-    for (int k = 0; k < N; ++k) r.v[k] = a op b.v[k];                       \
-    return r;                                                               \
-  }                                                                         \
-  template <int N>                                                          \
-  [[gnu::always_inline]] inline Pack<N> operator op(Pack<N> a, double b) {  \
-    Pack<N> r;                                                              \
-    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b;                       \
-    return r;                                                               \
+// Block by block: Pack op Pack, double op Pack and Pack op double, giving a Result (Pack for
+// arithmetic, PackMask for comparisons).
+#define SILOFLOW_PACK_OPERATOR(op, Result)                                    \
+  template <int N>                                                            \
+  [[gnu::always_inline]] inline Result<N> operator op(Pack<N> a, Pack<N> b) { \
+    Result<N> r;                                                              \
+    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];                    \
+    return r;                                                                 \
+  }                                                                           \
+  template <int N>                                                            \
+  [[gnu::always_inline]] inline Result<N> operator op(double a, Pack<N> b) {  \
+    Result<N> r;                                                              \
+    for (int k = 0; k < N; ++k) r.v[k] = a op b.v[k];                         \
+    return r;                                                                 \
+  }                                                                           \
+  template <int N>                                                            \
+  [[gnu::always_inline]] inline Result<N> operator op(Pack<N> a, double b) {  \
+    Result<N> r;                                                              \
+    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b;                         \
+    return r;                                                                 \
   }
-SILOFLOW_PACK_BINARY(+)
-SILOFLOW_PACK_BINARY(-)
-SILOFLOW_PACK_BINARY(*)
-SILOFLOW_PACK_BINARY(/)
-#undef SILOFLOW_PACK_BINARY
-
-#define SILOFLOW_PACK_COMPARE(op)                                               \
-  template <int N>                                                              \
-  [[gnu::always_inline]] inline PackMask<N> operator op(Pack<N> a, Pack<N> b) { \
-    PackMask<N> r;                                                              \
-    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];                      \
-    return r;                                                                   \
-  }                                                                             \
-  template <int N>                                                              \
-  [[gnu::always_inline]] inline PackMask<N> operator op(Pack<N> a, double b) {  \
-    PackMask<N> r;                                                              \
-    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b;                           \
-    return r;                                                                   \
-  }
-SILOFLOW_PACK_COMPARE(<)
-SILOFLOW_PACK_COMPARE(>)
-SILOFLOW_PACK_COMPARE(<=)
-SILOFLOW_PACK_COMPARE(>=)
-#undef SILOFLOW_PACK_COMPARE
+SILOFLOW_PACK_OPERATOR(+, Pack)
+SILOFLOW_PACK_OPERATOR(-, Pack)
+SILOFLOW_PACK_OPERATOR(*, Pack)
+SILOFLOW_PACK_OPERATOR(/, Pack)
+SILOFLOW_PACK_OPERATOR(<, PackMask)
+SILOFLOW_PACK_OPERATOR(>, PackMask)
+SILOFLOW_PACK_OPERATOR(<=, PackMask)
+SILOFLOW_PACK_OPERATOR(>=, PackMask)
+#undef SILOFLOW_PACK_OPERATOR
 
 template <int N>
 [[gnu::always_inline]] inline Pack<N> operator-(Pack<N> a) {
   Pack<N> r;
   for (int k = 0; k < N; ++k) r.v[k] = -a.v[k];
   return r;
+}
+
+// N × kLanes consecutive doubles as a Pack, and back.
+template <int N>
+[[gnu::always_inline]] inline Pack<N> load_pack(const double* p) {
+  Pack<N> r;
+  for (int k = 0; k < N; ++k) r.v[k] = load(p + k * kLanes);
+  return r;
+}
+template <int N>
+[[gnu::always_inline]] inline void store(double* p, Pack<N> v) {
+  for (int k = 0; k < N; ++k) store(p + k * kLanes, v.v[k]);
 }
 
 }  // namespace simd
@@ -139,6 +138,17 @@ template <int N>
   simd::Lanes r;
   for (int k = 0; k < simd::kLanes; ++k) r[k] = std::sqrt(a[k]);
   return r;
+}
+
+// Block k of a vector of packs (kLanes of its N × kLanes contacts or beads), and its assignment.
+template <int N>
+[[gnu::always_inline]] inline Vec3T<simd::Lanes> block(const Vec3T<simd::Pack<N>>& a, int k) {
+  return {a.x.v[k], a.y.v[k], a.z.v[k]};
+}
+template <int N>
+[[gnu::always_inline]] inline void set_block(Vec3T<simd::Pack<N>>& a, int k,
+                                             const Vec3T<simd::Lanes>& b) {
+  a.x.v[k] = b.x, a.y.v[k] = b.y, a.z.v[k] = b.z;
 }
 
 template <int N>

@@ -138,20 +138,17 @@ void Simulation::Impl::finish_range(ThreadScratch& ts, std::size_t first, std::s
   const auto to = std::lower_bound(from, ts.watch_bead.end(), last);
   const auto offset = from - ts.watch_bead.begin();
   const double weight = c.mass_g * kGravity_cm_s2;
+  const std::uint32_t* watch = ts.watch_bead.data() + offset;
+  const auto watch_count = static_cast<std::size_t>(to - from);
+  StepEnd* watched = ts.watched.data() + offset;
   if (!drift) {
-    const KickArrays beads{vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data(),
-                           fx.data(), fy.data(), fz.data(), tx.data(), ty.data(), tz.data()};
-    second_half_kick(beads, pairs, incidences, half_dt * inv_mass, half_dt * inv_inertia, weight,
-                     first, last);
-    for (auto k = from; k != to; ++k) {
-      ts.watched[static_cast<std::size_t>(k - ts.watch_bead.begin())] = {vx[*k], vz[*k], z[*k]};
-    }
+    second_half_kick(drift_domain(), bead_arrays(), pairs, incidences, weight, first, last, watch,
+                     watch_count, watched);
     return;
   }
   const DriftOutcome part =
       kick_and_drift(c, dt, drift_domain(), bead_arrays(), pairs, incidences, weight, first, last,
-                     ts.watch_bead.data() + offset, static_cast<std::size_t>(to - from),
-                     ts.watched.data() + offset, ts.candidates);
+                     watch, watch_count, watched, ts.candidates);
   out.max_displacement2 = std::max(out.max_displacement2, part.max_displacement2);
   out.max_overlap = std::max(out.max_overlap, part.max_overlap);
   for (std::size_t k = 0; k < 3; ++k) out.plate_load[k] += part.plate_load[k];
