@@ -31,7 +31,7 @@ endif()
 # Warnings are errors on our own targets; generated code gets its own target without them.
 function(siloflow_warnings target)
   # -Wrestrict is off: GCC 12 at -O3 reports std::string concatenations falsely (GCC bug 105329).
-  # -Wpsabi is off: it notes that 32-byte SIMD lanes (worker/dem/simd.h) would pass differently
+  # -Wpsabi is off: it notes that 32-byte SIMD lanes (core/dem/simd.h) would pass differently
   # between compilers without AVX; they never cross a library boundary.
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror -Wno-restrict
     -Wno-psabi)
@@ -44,11 +44,15 @@ set(SILOFLOW_ENGINE_VERSION "${PROJECT_VERSION}")
 # Part of every job key: identical work is only identical for the same engine.
 add_compile_definitions(SILOFLOW_ENGINE_VERSION="${SILOFLOW_ENGINE_VERSION}")
 
-add_subdirectory(storage)
-add_subdirectory(worker/dem)
-add_subdirectory(worker/measure)
-add_subdirectory(worker/run)
+# The core (DEM engine, measurements, run protocol) depends on nothing of the service.
+add_subdirectory(core/dem)
+add_subdirectory(core/measure)
+add_subdirectory(core/protocol)
+# The service: API messages, the store, the conversions between them and the core, and the three
+# programs.
 add_subdirectory(proto)
+add_subdirectory(storage)
+add_subdirectory(wire)
 add_subdirectory(server)
 add_subdirectory(worker)
 add_subdirectory(client)

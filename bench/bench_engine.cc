@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "worker/dem/lattice_fill.h"
-#include "worker/dem/simulation.h"
-#include "worker/measure/exit_line_probe.h"
-#include "worker/measure/flow_rate_probe.h"
+#include "core/dem/lattice_fill.h"
+#include "core/dem/simulation.h"
+#include "core/measure/exit_line_probe.h"
+#include "core/measure/flow_rate_probe.h"
 
 namespace {
 

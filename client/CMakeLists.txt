@@ -11,7 +11,7 @@ add_library(siloflow_cli_core
   sweep_command.cc
   analysis_commands.cc
 )
-target_link_libraries(siloflow_cli_core PUBLIC siloflow_report siloflow_api CLI11::CLI11 tomlplusplus::tomlplusplus)
+target_link_libraries(siloflow_cli_core PUBLIC siloflow_wire CLI11::CLI11 tomlplusplus::tomlplusplus)
 siloflow_warnings(siloflow_cli_core)
 
 add_executable(siloflow main.cc)

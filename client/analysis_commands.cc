@@ -14,8 +14,8 @@
 #include <tuple>
 
 #include "client/units.h"
-#include "worker/measure/cross_run_fit.h"
-#include "worker/run/run_record.h"
+#include "core/measure/cross_run_fit.h"
+#include "wire/run_record.h"
 
 namespace siloflow::cli {
 namespace {
@@ -107,7 +107,7 @@ std::vector<storage::RunRecord> fetch_whole_runs(const QueryOptions& query,
       v1::RunResult run;
       status = remote.stub().GetRun(&c2, ref, &run);
       if (!status.ok()) throw storage::StoreError("the server refused: " + status.error_message());
-      auto rec = report::run_record_from_report(nlohmann::ordered_json::parse(run.report_json()),
+      auto rec = wire::run_record_from_report(nlohmann::ordered_json::parse(run.report_json()),
                                                 s.owner());
       rec.id = s.run_id();
       rec.created_at = s.created_at();
@@ -361,7 +361,7 @@ int plot_command(const std::vector<storage::RunRecord>& runs, const PlotOptions&
         series.push_back(quoted(data) + " using 1:2:3 with yerrorbars pt 7 lc " +
                          std::to_string(color) + " title '" + label + "'");
         if (fit && fit->gamma && fit->phi_inf) {
-          // The law of model.md with this group's γ, φ_∞, a and b.
+          // The law of docs/model.md with this group's γ, φ_∞, a and b.
           const double d = bead_diameter(*group.front());
           char law[256];
           std::snprintf(law, sizeof law,

@@ -12,11 +12,11 @@
 #include "client/run_options.h"
 #include "client/sweep_command.h"
 #include "client/units.h"
-#include "proto/spec_convert.h"
-#include "worker/dem/simulation.h"
-#include "worker/run/discharge.h"
-#include "worker/run/run_record.h"
-#include "worker/run/run_report.h"
+#include "wire/spec_convert.h"
+#include "core/dem/simulation.h"
+#include "core/protocol/discharge.h"
+#include "wire/run_record.h"
+#include "wire/run_report.h"
 
 namespace {
 
@@ -30,7 +30,7 @@ struct StoreChoice {
 int run_command(const siloflow::cli::RunOptions& options, int threads, bool json, bool quiet,
                 const StoreChoice& where) {
   using namespace siloflow;
-  const run::DischargeSpec spec = options.resolve();
+  const protocol::DischargeSpec spec = options.resolve();
   // Open the store before the run, so that a bad path fails in a second, not after an hour.
   std::unique_ptr<storage::RunStore> store;
   if (where.store) {
@@ -42,18 +42,18 @@ int run_command(const siloflow::cli::RunOptions& options, int threads, bool json
     }
   }
   cli::ProgressDisplay progress(stderr, !quiet);
-  run::DischargeResult result;
+  protocol::DischargeResult result;
   try {
-    result = run::run_discharge(spec, threads, &progress);
+    result = protocol::run_discharge(spec, threads, &progress);
   } catch (const dem::SimulationError& e) {
     progress.finish();
     std::fprintf(stderr, "siloflow run: the simulation failed: %s\n", e.what());
     return 1;
   }
   progress.finish();
-  auto summary = report::run_report_json(spec, result);
+  auto summary = wire::run_report_json(spec, result);
   if (store) {
-    const auto id = store->insert(report::run_record_from_report(summary, report::current_user()));
+    const auto id = store->insert(wire::run_record_from_report(summary, wire::current_user()));
     summary["run_id"] = id;
     summary["store"] = store->path();
     if (!quiet)
@@ -63,9 +63,9 @@ int run_command(const siloflow::cli::RunOptions& options, int threads, bool json
   if (json) {
     std::cout << summary.dump(2) << "\n";
   } else {
-    std::cout << report::run_report_text(spec, result);
+    std::cout << wire::run_report_text(spec, result);
   }
-  return result.end == run::DischargeEnd::kMeasured ? 0 : 1;
+  return result.end == protocol::DischargeEnd::kMeasured ? 0 : 1;
 }
 
 }  // namespace
@@ -238,7 +238,7 @@ int main(int argc, char** argv) {
     if (submit->parsed()) {
       siloflow::v1::SubmitRequest req;
       req.set_request_id(siloflow::cli::new_request_id());
-      *req.mutable_spec() = siloflow::api::to_job_spec(submit_options.resolve(), submit_threads);
+      *req.mutable_spec() = siloflow::wire::to_job_spec(submit_options.resolve(), submit_threads);
       req.set_priority(priority);
       req.set_skip_cache(skip_cache);
       siloflow::cli::Remote remote(server);

@@ -20,7 +20,7 @@ void ProgressDisplay::finish() {
   std::fflush(out_);
 }
 
-void ProgressDisplay::on_progress(const run::Progress& p) {
+void ProgressDisplay::on_progress(const protocol::Progress& p) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   const auto every = terminal_ ? std::chrono::milliseconds(200) : std::chrono::milliseconds(5000);
@@ -28,7 +28,7 @@ void ProgressDisplay::on_progress(const run::Progress& p) {
   last_ = now;
   const double fraction = std::clamp(p.phase_time_s / p.phase_time_limit_s, 0.0, 1.0);
   char line[256];
-  if (p.phase == run::Phase::kSettling) {
+  if (p.phase == protocol::Phase::kSettling) {
     std::snprintf(line, sizeof line, "settling     t = %6.3f s  KE = %.2e erg/bead", p.phase_time_s,
                   p.kinetic_energy_per_bead_erg);
   } else {
@@ -40,7 +40,7 @@ void ProgressDisplay::on_progress(const run::Progress& p) {
   }
   if (terminal_) {
     // A bar of the phase's progress: measured blocks while discharging, time while settling.
-    const double f = p.phase == run::Phase::kSettling
+    const double f = p.phase == protocol::Phase::kSettling
                          ? fraction
                          : static_cast<double>(p.blocks_measured) / p.blocks_wanted;
     const int width = 20, filled = static_cast<int>(f * width + 0.5);

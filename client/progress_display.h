@@ -5,15 +5,15 @@
 #include <chrono>
 #include <cstdio>
 
-#include "worker/run/discharge.h"
+#include "core/protocol/discharge.h"
 
 namespace siloflow::cli {
 
-class ProgressDisplay : public run::DischargeObserver {
+class ProgressDisplay : public protocol::DischargeObserver {
  public:
   ProgressDisplay(std::FILE* out, bool enabled);
   ~ProgressDisplay() override;
-  void on_progress(const run::Progress& p) override;
+  void on_progress(const protocol::Progress& p) override;
   void finish();
 
  private:

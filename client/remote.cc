@@ -16,8 +16,8 @@
 #include <thread>
 
 #include "client/units.h"
-#include "proto/channel_credentials.h"
-#include "proto/spec_convert.h"
+#include "wire/channel_credentials.h"
+#include "wire/spec_convert.h"
 
 namespace siloflow::cli {
 namespace {
@@ -31,7 +31,7 @@ std::string to_json(const google::protobuf::Message& m) {
 }
 
 const char* state_word(v1::JobState s) {
-  const char* name = api::job_state_name(s);
+  const char* name = wire::job_state_name(s);
   return *name ? name : "unknown";
 }
 
@@ -137,7 +137,7 @@ Remote::Remote(const ServerOptions& o) {
   }
   if (token_.empty()) throw UsageError("no token: give --token or set SILOFLOW_TOKEN");
   try {
-    stub_ = v1::Siloflow::NewStub(api::open_channel(address_, r.tls_ca));
+    stub_ = v1::Siloflow::NewStub(wire::open_channel(address_, r.tls_ca));
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());
   }
@@ -322,7 +322,7 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
 int jobs_command(Remote& remote, const std::string& state, bool mine, bool json) {
   v1::ListJobsRequest req;
   if (!state.empty()) {
-    const v1::JobState s = api::job_state_from_name(state);
+    const v1::JobState s = wire::job_state_from_name(state);
     if (s == v1::JOB_STATE_UNSPECIFIED) {
       throw UsageError("--state: '" + state +
                        "' is not a job state (queued, leased, running, succeeded, failed, "

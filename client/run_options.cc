@@ -106,8 +106,8 @@ const std::map<std::string, std::string>& option_of_field() {
 
 }  // namespace
 
-run::DischargeSpec RunOptions::resolve() const {
-  run::DischargeSpec spec;
+protocol::DischargeSpec RunOptions::resolve() const {
+  protocol::DischargeSpec spec;
   auto& m = spec.simulation.material;
   auto& s = spec.simulation.silo;
   auto& n = spec.simulation.numerics;
@@ -163,7 +163,7 @@ run::DischargeSpec RunOptions::resolve() const {
   }
   spec.snapshots.directory = snapshot_dir;
 
-  const auto errors = run::validate(spec);
+  const auto errors = protocol::validate(spec);
   if (!errors.empty()) {
     const auto& e = errors.front();
     const auto it = option_of_field().find(e.field);

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "worker/run/discharge_spec.h"
+#include "core/protocol/discharge_spec.h"
 
 namespace siloflow::cli {
 
@@ -28,7 +28,7 @@ struct RunOptions {
   void add_to(CLI::App& command);
 
   // Throws UsageError naming the option, the allowed range and the value given.
-  run::DischargeSpec resolve() const;
+  protocol::DischargeSpec resolve() const;
 };
 
 }  // namespace siloflow::cli

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "client/units.h"
-#include "proto/spec_convert.h"
+#include "wire/spec_convert.h"
 
 namespace siloflow::cli {
 namespace {
@@ -80,7 +80,7 @@ std::vector<double> parse_axis(const std::string& text, const char* option,
 int sweep_command(Remote& remote, const RunOptions& base, const SweepOptions& o, int priority) {
   v1::SweepRequest req;
   req.set_request_id(new_request_id());
-  *req.mutable_base() = api::to_job_spec(base.resolve(), 0);
+  *req.mutable_base() = wire::to_job_spec(base.resolve(), 0);
   for (double v : parse_axis(o.beta, "--beta", parse_beta_deg)) req.add_hopper_angle_deg(v);
   for (double v : parse_axis(o.radius, "--radius", parse_radius_cm)) req.add_orifice_radius_cm(v);
   for (double v : parse_axis(o.gap, "--gap", parse_gap_over_d)) req.add_gap_over_d(v);

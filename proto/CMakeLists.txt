@@ -9,8 +9,3 @@ protobuf_generate(TARGET siloflow_proto LANGUAGE cpp)
 protobuf_generate(TARGET siloflow_proto LANGUAGE grpc
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>")
-
-# Conversions between the API's messages and the engine's specs.
-add_library(siloflow_api spec_convert.cc channel_credentials.cc)
-target_link_libraries(siloflow_api PUBLIC siloflow_proto siloflow_run)
-siloflow_warnings(siloflow_api)

@@ -8,7 +8,7 @@ add_library(siloflow_server
   executor.cc
   service.cc
 )
-target_link_libraries(siloflow_server PUBLIC siloflow_api siloflow_report siloflow_storage
+target_link_libraries(siloflow_server PUBLIC siloflow_wire siloflow_storage
   spdlog::spdlog)
 siloflow_warnings(siloflow_server)
 

@@ -147,8 +147,8 @@ int main(int argc, char** argv) {
   }
   int port = 0;
   builder.AddListeningPort(o.listen, credentials, &port);
-  builder.SetMaxReceiveMessageSize(siloflow::api::kMaxMessageBytes);
-  builder.SetMaxSendMessageSize(siloflow::api::kMaxMessageBytes);
+  builder.SetMaxReceiveMessageSize(siloflow::wire::kMaxMessageBytes);
+  builder.SetMaxSendMessageSize(siloflow::wire::kMaxMessageBytes);
   builder.RegisterService(&client);
   builder.RegisterService(&worker);
   auto server = builder.BuildAndStart();

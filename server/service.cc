@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "proto/spec_convert.h"
-#include "worker/measure/cross_run_fit.h"
-#include "worker/run/run_record.h"
+#include "wire/spec_convert.h"
+#include "core/measure/cross_run_fit.h"
+#include "wire/run_record.h"
 
 namespace siloflow::server {
 namespace {
@@ -37,8 +37,8 @@ grpc::Status invalid(const std::string& message) {
 
 // Validates the spec as the engine would; the message names the field, the range and the value.
 grpc::Status check_spec(const v1::JobSpec& spec, const ServiceConfig& config) {
-  const auto ds = api::to_discharge_spec(spec);
-  const auto errors = run::validate(ds);
+  const auto ds = wire::to_discharge_spec(spec);
+  const auto errors = protocol::validate(ds);
   if (!errors.empty()) return invalid(errors.front().message());
   if (spec.has_threads() && (spec.threads() < 1 || spec.threads() > 256)) {
     return invalid("threads must be in [1, 256], got " + std::to_string(spec.threads()));
@@ -213,7 +213,7 @@ v1::Job SiloflowState::to_proto(const storage::JobRow& row) {
   j.set_job_id(std::to_string(row.id));
   j.set_job_key(row.job_key);
   j.set_owner(row.owner);
-  j.set_state(api::job_state_from_name(row.state));
+  j.set_state(wire::job_state_from_name(row.state));
   j.set_priority(row.priority);
   j.mutable_spec()->ParseFromString(row.spec);
   j.set_created_at(row.created_at);
@@ -347,7 +347,7 @@ grpc::ServerUnaryReactor* ClientService::Submit(grpc::CallbackServerContext* ctx
     }
     storage::NewJob job;
     job.request_id = req->request_id();
-    job.job_key = report::job_key(api::to_discharge_spec(req->spec()));
+    job.job_key = wire::job_key(wire::to_discharge_spec(req->spec()));
     job.owner = who.user;
     job.priority = req->priority();
     job.spec = req->spec().SerializeAsString();
@@ -410,7 +410,7 @@ grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext
     for (std::size_t i = 0; i < specs.size(); ++i) {
       storage::NewJob job;
       if (!req->request_id().empty()) job.request_id = req->request_id() + "/" + std::to_string(i);
-      job.job_key = report::job_key(api::to_discharge_spec(specs[i]));
+      job.job_key = wire::job_key(wire::to_discharge_spec(specs[i]));
       job.owner = who.user;
       job.priority = req->priority();
       job.spec = specs[i].SerializeAsString();
@@ -491,7 +491,7 @@ grpc::ServerUnaryReactor* ClientService::List(grpc::CallbackServerContext* ctx,
   (void)who;
   s_.executor().post([this, req, resp, reactor] {
     storage::JobFilter f;
-    if (req->has_state()) f.state = api::job_state_name(req->state());
+    if (req->has_state()) f.state = wire::job_state_name(req->state());
     if (req->has_owner()) f.owner = req->owner();
     if (!req->sweep_id().empty()) f.sweep_id = req->sweep_id();
     f.after_id = parse_id(req->page_token()).value_or(0);
@@ -733,7 +733,7 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
     } else if (c.has_report_json()) {
       try {
         const auto report = nlohmann::ordered_json::parse(c.report_json());
-        const auto record = report::run_record_from_report(report, job->owner);
+        const auto record = wire::run_record_from_report(report, job->owner);
         const std::string state = record.state == "clogged"     ? "clogged"
                                   : record.state == "cancelled" ? "cancelled"
                                                                 : "succeeded";

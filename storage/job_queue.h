@@ -31,7 +31,7 @@ struct JobRow {
   bool terminal() const;
 };
 
-// A run's state as its worker saved it (run::Checkpoint's bytes), to resume from.
+// A run's state as its worker saved it (protocol::Checkpoint's bytes), to resume from.
 struct JobCheckpoint {
   std::string state;
   std::int64_t step = 0;

@@ -42,7 +42,7 @@ add_executable(physics_tests
   physics/discharge_test.cc
   physics/resume_test.cc
 )
-target_link_libraries(physics_tests PRIVATE siloflow_run GTest::gtest_main)
+target_link_libraries(physics_tests PRIVATE siloflow_protocol GTest::gtest_main)
 siloflow_warnings(physics_tests)
 gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics TIMEOUT 900)
 

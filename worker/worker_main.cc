@@ -16,13 +16,13 @@
 #include <mutex>
 #include <thread>
 
-#include "proto/channel_credentials.h"
-#include "proto/spec_convert.h"
+#include "wire/channel_credentials.h"
+#include "wire/spec_convert.h"
 #include "siloflow/v1/siloflow.grpc.pb.h"
-#include "worker/dem/simulation.h"
-#include "worker/dem/state_codec.h"
-#include "worker/run/discharge.h"
-#include "worker/run/run_report.h"
+#include "core/dem/simulation.h"
+#include "core/dem/state_codec.h"
+#include "core/protocol/discharge.h"
+#include "wire/run_report.h"
 
 namespace {
 
@@ -40,7 +40,7 @@ struct Connection {
 };
 
 // One leased job on its own thread; the observer streams to the server as the run goes.
-class JobRunner : public run::DischargeObserver {
+class JobRunner : public protocol::DischargeObserver {
  public:
   JobRunner(const Connection& c, v1::Execute ex, int threads)
       : conn_(c), ex_(std::move(ex)), threads_(threads) {
@@ -58,9 +58,9 @@ class JobRunner : public run::DischargeObserver {
     return last_progress_;
   }
 
-  void on_progress(const run::Progress& p) override {
+  void on_progress(const protocol::Progress& p) override {
     v1::Progress out;
-    out.set_phase(p.phase == run::Phase::kSettling ? "settling" : "discharging");
+    out.set_phase(p.phase == protocol::Phase::kSettling ? "settling" : "discharging");
     out.set_phase_time_s(p.phase_time_s);
     out.set_phase_time_limit_s(p.phase_time_limit_s);
     out.set_beads_above_exit(p.beads_above_exit);
@@ -111,14 +111,14 @@ class JobRunner : public run::DischargeObserver {
     return std::chrono::steady_clock::now() - last_checkpoint_ >=
            std::chrono::duration<double>(conn_.checkpoint_interval_s);
   }
-  void on_checkpoint(run::Checkpoint c) override {
+  void on_checkpoint(protocol::Checkpoint c) override {
     last_checkpoint_ = std::chrono::steady_clock::now();
     v1::ResultChunk chunk;
     auto* out = chunk.mutable_checkpoint();
     out->set_state(std::move(c.state));
     out->set_step(c.step);
     out->set_sim_time_s(c.sim_time_s);
-    out->set_phase(c.phase == run::Phase::kSettling ? "settling" : "discharging");
+    out->set_phase(c.phase == protocol::Phase::kSettling ? "settling" : "discharging");
     send(std::move(chunk));
   }
 
@@ -159,7 +159,7 @@ class JobRunner : public run::DischargeObserver {
     }
   }
   void run() {
-    const auto spec = api::to_discharge_spec(ex_.spec());
+    const auto spec = wire::to_discharge_spec(ex_.spec());
     const int threads = ex_.spec().has_threads() ? ex_.spec().threads() : threads_;
     spdlog::info("job {}: running (R = {} cm, beta = {} deg, {} beads, {} threads)",
                  ex_.lease().job_id(), spec.simulation.silo.orifice_radius_cm,
@@ -167,22 +167,22 @@ class JobRunner : public run::DischargeObserver {
     v1::ResultChunk last;
     last_checkpoint_ = std::chrono::steady_clock::now();
     try {
-      run::DischargeResult result;
+      protocol::DischargeResult result;
       std::string_view resume_from = ex_.checkpoint().state();
       if (!resume_from.empty()) {
         spdlog::info("job {}: resuming from its checkpoint at step {} (t = {:.4f} s)",
                      ex_.lease().job_id(), ex_.checkpoint().step(), ex_.checkpoint().sim_time_s());
       }
       try {
-        result = run::run_discharge(spec, threads, this, resume_from);
+        result = protocol::run_discharge(spec, threads, this, resume_from);
       } catch (const dem::CheckpointError& e) {
         // The work is not lost, only the time: start over.
         spdlog::warn("job {}: {}; starting from the beginning", ex_.lease().job_id(), e.what());
-        result = run::run_discharge(spec, threads, this);
+        result = protocol::run_discharge(spec, threads, this);
       }
-      last.set_report_json(report::run_report_json(spec, result).dump());
+      last.set_report_json(wire::run_report_json(spec, result).dump());
       spdlog::info("job {}: {} (Q = {:.0f} beads/s)", ex_.lease().job_id(),
-                   run::to_string(result.end), result.flow.mean_beads_per_s);
+                   protocol::to_string(result.end), result.flow.mean_beads_per_s);
     } catch (const std::exception& e) {
       last.set_failure(e.what());
       spdlog::error("job {}: failed: {}", ex_.lease().job_id(), e.what());
@@ -248,7 +248,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    conn.channel = api::open_channel(server, tls_ca);  // room for an Execute with a checkpoint
+    conn.channel = wire::open_channel(server, tls_ca);  // room for an Execute with a checkpoint
   } catch (const std::exception& e) {
     std::fprintf(stderr, "siloflow-worker: %s\n", e.what());
     return 2;

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <map>
 
-#include "worker/run/discharge.h"
+#include "core/protocol/discharge.h"
 
 namespace siloflow {
 namespace {
 
-run::DischargeSpec small_discharge(double radius_cm) {
-  run::DischargeSpec spec;
+protocol::DischargeSpec small_discharge(double radius_cm) {
+  protocol::DischargeSpec spec;
   spec.simulation.silo.width_cm = 8.0;
   spec.simulation.silo.orifice_radius_cm = radius_cm;
   spec.simulation.numerics.reinject = true;  // a steady state with few beads
@@ -21,17 +21,17 @@ run::DischargeSpec small_discharge(double radius_cm) {
   return spec;
 }
 
-const run::DischargeResult& result_for(double radius_cm) {
-  static std::map<double, run::DischargeResult> cache;
+const protocol::DischargeResult& result_for(double radius_cm) {
+  static std::map<double, protocol::DischargeResult> cache;
   auto it = cache.find(radius_cm);
   if (it == cache.end())
-    it = cache.emplace(radius_cm, run::run_discharge(small_discharge(radius_cm), 2)).first;
+    it = cache.emplace(radius_cm, protocol::run_discharge(small_discharge(radius_cm), 2)).first;
   return it->second;
 }
 
 TEST(SmallDischarge, ReachesASteadyFlowRate) {
   const auto& r = result_for(0.75);
-  ASSERT_EQ(r.end, run::DischargeEnd::kMeasured);
+  ASSERT_EQ(r.end, protocol::DischargeEnd::kMeasured);
   ASSERT_EQ(r.flow.blocks.size(), 16u);
   // The paper sees block-to-block scatter under 5 % in big silos; a bed of 3000 beads with
   // 80-bead blocks is noisier, so 15 % (issue 2).
@@ -46,7 +46,7 @@ TEST(SmallDischarge, FlowRateGrowsWithTheOrificeAsAPowerNearThreeHalves) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (double r : radii) {
     const auto& res = result_for(r);
-    ASSERT_EQ(res.end, run::DischargeEnd::kMeasured) << "R = " << r;
+    ASSERT_EQ(res.end, protocol::DischargeEnd::kMeasured) << "R = " << r;
     const double lx = std::log(r), ly = std::log(res.flow.mean_beads_per_s);
     sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
   }
@@ -85,14 +85,14 @@ TEST(SmallDischarge, ExitProfilesPeakAtTheCentreAndFitTheFreeFallScale) {
 
 TEST(SmallDischarge, ANarrowOrificeClogsAndTheRunEndsInsteadOfHanging) {
   // D = 2.4 d: in 2-D such an orifice arches within a few dozen beads.
-  run::DischargeSpec spec;
+  protocol::DischargeSpec spec;
   spec.simulation.silo.width_cm = 3.0;
   spec.simulation.silo.orifice_radius_cm = 0.12;
   spec.fill.bead_count = 600;
   spec.limits.clog_time_s = 0.1;
   spec.limits.max_time_s = 10.0;
-  const auto r = run::run_discharge(spec, 2);
-  EXPECT_EQ(r.end, run::DischargeEnd::kClogged);
+  const auto r = protocol::run_discharge(spec, 2);
+  EXPECT_EQ(r.end, protocol::DischargeEnd::kClogged);
   EXPECT_FALSE(r.flow.complete);
   // The run stops one clog time after the last crossing.
   EXPECT_GE(r.clog_time_s, 0.0);

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "worker/dem/lattice_fill.h"
-#include "worker/dem/simulation.h"
+#include "core/dem/lattice_fill.h"
+#include "core/dem/simulation.h"
 
 namespace siloflow {
 namespace {

@@ -6,9 +6,9 @@
 #include <cstring>
 
 #include "tests/unit/test_beads.h"
-#include "worker/dem/lattice_fill.h"
-#include "worker/dem/simulation.h"
-#include "worker/dem/state_codec.h"
+#include "core/dem/lattice_fill.h"
+#include "core/dem/simulation.h"
+#include "core/dem/state_codec.h"
 
 namespace siloflow {
 namespace {

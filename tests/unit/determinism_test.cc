@@ -6,8 +6,8 @@
 #include <cstring>
 
 #include "tests/unit/test_beads.h"
-#include "worker/dem/lattice_fill.h"
-#include "worker/dem/simulation.h"
+#include "core/dem/lattice_fill.h"
+#include "core/dem/simulation.h"
 
 namespace siloflow {
 namespace {

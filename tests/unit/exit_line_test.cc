@@ -8,9 +8,9 @@
 #include <sstream>
 
 #include "tests/unit/test_beads.h"
-#include "worker/measure/exit_line_probe.h"
-#include "worker/measure/shapiro_wilk.h"
-#include "worker/measure/snapshot_writer.h"
+#include "core/measure/exit_line_probe.h"
+#include "core/measure/shapiro_wilk.h"
+#include "core/measure/snapshot_writer.h"
 
 namespace siloflow::measure {
 namespace {

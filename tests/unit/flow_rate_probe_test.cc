@@ -1,4 +1,4 @@
-#include "worker/measure/flow_rate_probe.h"
+#include "core/measure/flow_rate_probe.h"
 
 #include <gtest/gtest.h>
 

@@ -38,14 +38,14 @@ TEST(Incline, RollsWithFiveSeventhsOfGSinTheta) {
   const double theta = 20.0, mu = 0.25;  // tan 20° = 0.36 < 3.5 μ = 0.875
   const double expected =
       5.0 / 7.0 * dem::kGravity_cm_s2 * std::sin(theta * std::numbers::pi / 180);
-  EXPECT_NEAR(slope_acceleration(theta, mu), expected, 0.01 * expected);  // ± 1 %, model.md
+  EXPECT_NEAR(slope_acceleration(theta, mu), expected, 0.01 * expected);  // ± 1 %, docs/model.md
 }
 
 TEST(Incline, SlidesWithCoulombFrictionAboveTheRollingLimit) {
   const double theta = 60.0, mu = 0.25;  // tan 60° = 1.73 > 0.875
   const double th = theta * std::numbers::pi / 180;
   const double expected = dem::kGravity_cm_s2 * (std::sin(th) - mu * std::cos(th));
-  EXPECT_NEAR(slope_acceleration(theta, mu), expected, 0.01 * expected);  // ± 1 %, model.md
+  EXPECT_NEAR(slope_acceleration(theta, mu), expected, 0.01 * expected);  // ± 1 %, docs/model.md
 }
 
 }  // namespace

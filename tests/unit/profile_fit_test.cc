@@ -4,9 +4,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "worker/dem/rng.h"
-#include "worker/measure/cross_run_fit.h"
-#include "worker/measure/profile_fit.h"
+#include "core/dem/rng.h"
+#include "core/measure/cross_run_fit.h"
+#include "core/measure/profile_fit.h"
 
 namespace siloflow::measure {
 namespace {

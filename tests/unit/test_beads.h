@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "worker/dem/simulation.h"
+#include "core/dem/simulation.h"
 
 namespace siloflow::testing {
 

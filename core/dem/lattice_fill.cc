@@ -1,0 +1,76 @@
+#include "core/dem/lattice_fill.h"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "core/dem/rng.h"
+
+namespace siloflow::dem {
+namespace {
+
+// Calls site(x, z) for every lattice site in rows 0 .. max_rows-1 that lies inside the silo with
+// room for a bead; stops when site returns false.
+template <typename Site>
+void for_each_site(const SimulationConfig& c, double spacing_over_d, int max_rows, Site site) {
+  const double d = c.material.diameter_cm;
+  const double a = spacing_over_d * d;
+  const double half_w = 0.5 * c.silo.width_cm;
+  const double r = c.silo.orifice_radius_cm;
+  const double beta = c.silo.hopper_angle_deg * std::numbers::pi / 180.0;
+  const double row_dz = a * std::sqrt(3.0) / 2.0;
+  for (int row = 0; row < max_rows; ++row) {
+    const double z = 0.5 * a + row * row_dz;
+    for (double x = -half_w + 0.5 * a + (row % 2 ? 0.5 * a : 0.0); x <= half_w - 0.5 * a + 1e-12;
+         x += a) {
+      if (beta > 0.0 && std::fabs(x) > r) {
+        // Distance from the hopper wall line through (±R, 0) at angle β, positive above it.
+        const double above = z * std::cos(beta) - (std::fabs(x) - r) * std::sin(beta);
+        if (above < 0.5 * a) continue;
+      }
+      if (!site(x, z)) return;
+    }
+  }
+}
+
+}  // namespace
+
+std::int64_t beads_to_cover_orifice(const SimulationConfig& c, double spacing_over_d) {
+  std::int64_t n = 0;
+  for_each_site(c, spacing_over_d, 2, [&](double, double) { return ++n, true; });
+  return n;
+}
+
+std::vector<BeadState> hexagonal_fill(const SimulationConfig& c, const FillSpec& fill) {
+  if (fill.fill_height_cm <= 0.0 && fill.bead_count < 1) {
+    throw std::invalid_argument("bead_count must be at least 1");
+  }
+  Rng rng(fill.seed);
+  std::vector<BeadState> beads;
+  const double gap = c.silo.gap_over_d * c.material.diameter_cm;
+  // Generous row bound: the fill stops on the count or the height long before.
+  const int max_rows = 1 << 20;
+  for_each_site(c, fill.spacing_over_d, max_rows, [&](double x, double z) {
+    if (fill.fill_height_cm > 0.0 ? z > fill.fill_height_cm
+                                  : static_cast<std::int64_t>(beads.size()) >= fill.bead_count) {
+      return false;
+    }
+    BeadState b;
+    b.id = static_cast<std::int64_t>(beads.size());
+    b.x = x;
+    b.y = 0.5 * gap;
+    b.z = z;
+    // Direction uniform on the sphere: cos θ uniform in [−1, 1], φ uniform in [0, 2π).
+    const double cos_t = rng.uniform(-1.0, 1.0);
+    const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
+    const double sin_t = std::sqrt(1.0 - cos_t * cos_t);
+    b.vx = fill.speed_cm_s * sin_t * std::cos(phi);
+    b.vy = fill.speed_cm_s * sin_t * std::sin(phi);
+    b.vz = fill.speed_cm_s * cos_t;
+    beads.push_back(b);
+    return true;
+  });
+  return beads;
+}
+
+}  // namespace siloflow::dem

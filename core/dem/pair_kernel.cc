@@ -1,0 +1,210 @@
+// The pair kernel (force_kernels.h): every pair of the half list, kLanes pairs a block and several
+// blocks in lockstep; and the incidence table the second half-kick sums them by.
+#include <algorithm>
+#include <cstddef>
+#include <cstring>
+
+#include "core/dem/contact_law.h"
+#include "core/dem/force_kernels.h"
+#include "core/dem/kernel_target.h"
+#include "core/dem/simd.h"
+
+namespace siloflow::dem {
+
+using simd::kLanes;
+using simd::Lanes;
+
+void PairArrays::resize(std::size_t pairs) {
+  owner.resize(pairs);
+  partner.resize(pairs);
+  for (auto& a : spring) a.resize(pairs);
+}
+
+std::size_t PairArrays::bytes() const {
+  return (owner.capacity() + partner.capacity()) * sizeof(std::uint32_t) +
+         3 * spring[0].capacity() * sizeof(double) + load.capacity() * sizeof(PairLoad);
+}
+
+void IncidenceTable::build(const PairArrays& pairs, std::size_t beads,
+                           const std::vector<std::uint32_t>& slot, std::uint32_t zero_slot) {
+  const std::size_t np = pairs.size();
+  std::vector<std::uint32_t> count(beads, 0);
+  for (std::size_t p = 0; p < np; ++p) ++count[pairs.owner[p]], ++count[pairs.partner[p]];
+  width = 0;
+  for (const std::uint32_t k : count) width = std::max<std::size_t>(width, k);
+  entry.assign(beads * width, 2 * zero_slot);
+  std::fill(count.begin(), count.end(), 0);
+  // Owned pairs first (they come in pair order, by owner), then the partnered ones in pair order.
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::uint32_t i = pairs.owner[p];
+    entry[i * width + count[i]++] = 2 * slot[p];
+  }
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::uint32_t j = pairs.partner[p];
+    entry[j * width + count[j]++] = 2 * slot[p] + 1;
+  }
+}
+
+namespace {
+
+// Blocks of kLanes pairs computed in lockstep (simd::Pack). A block's contact law is one chain of
+// some 200 cycles of dependent latency (two square roots, two divisions); four chains interleaved
+// keep the floating-point units busy: 59.9 → 49.0 ns per particle-step on the standard bed (two:
+// 53.3, six: 54.2, eight: 57.0, where registers run out).
+constexpr int kBlocksInFlight = 4;
+
+struct Gathered {
+  Vec3T<Lanes> r, v, w;
+};
+
+// Four beads' motion, as lanes: two four-double loads per bead and two transposes, instead of
+// 36 single loads.
+[[gnu::always_inline]] inline Gathered gather(const MotionState* m, const std::uint32_t* index) {
+  static_assert(sizeof(MotionState) == 9 * sizeof(double));
+  Lanes lo[kLanes], hi[kLanes], c0[kLanes], c1[kLanes];
+  for (int k = 0; k < kLanes; ++k) {
+    const auto* record = reinterpret_cast<const unsigned char*>(&m[index[k]]);
+    std::memcpy(&lo[k], record, sizeof(Lanes));                              // x y z vx
+    std::memcpy(&hi[k], record + offsetof(MotionState, vy), sizeof(Lanes));  // vy vz wx wy
+  }
+  simd::transpose(lo, c0);
+  simd::transpose(hi, c1);
+  return {{c0[0], c0[1], c0[2]},
+          {c0[3], c1[0], c1[1]},
+          {c1[2], c1[3], simd::gather(m, index, &MotionState::wz)}};
+}
+
+template <int N>
+using Pack = simd::Pack<N>;
+
+template <int N>
+[[gnu::always_inline]] inline Vec3T<Pack<N>> select3(simd::PackMask<N> m, Vec3T<Pack<N>> a,
+                                                     Vec3T<Pack<N>> b) {
+  return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
+}
+
+template <int N>
+[[gnu::always_inline]] inline Vec3T<Pack<N>> load3(const std::array<double*, 3>& a,
+                                                   std::size_t at) {
+  return {simd::load_pack<N>(a[0] + at), simd::load_pack<N>(a[1] + at),
+          simd::load_pack<N>(a[2] + at)};
+}
+
+template <int N>
+[[gnu::always_inline]] inline void store3(const std::array<double*, 3>& a, std::size_t at,
+                                          Vec3T<Pack<N>> v) {
+  simd::store(a[0] + at, v.x), simd::store(a[1] + at, v.y), simd::store(a[2] + at, v.z);
+}
+
+// What a pair's contact law needs of its two beads: r_i − r_j, v_i − v_j and ω_i + ω_j, taken
+// right after each block's gathers so that only these nine lanes stay live, not eighteen.
+template <int N>
+struct RelativeMotion {
+  Vec3T<Pack<N>> dr, dv, ws;
+};
+
+template <int N>
+[[gnu::always_inline]] inline RelativeMotion<N> relative_motion(const MotionState* m,
+                                                                const std::uint32_t* owner,
+                                                                const std::uint32_t* partner) {
+  RelativeMotion<N> g;
+  for (int k = 0; k < N; ++k) {
+    const Gathered i = gather(m, owner + k * kLanes), j = gather(m, partner + k * kLanes);
+    set_block(g.dr, k, i.r - j.r), set_block(g.dv, k, i.v - j.v), set_block(g.ws, k, i.w + j.w);
+  }
+  return g;
+}
+
+// N × kLanes pairs: owners and partners by index, springs and outputs at `at` in the arrays.
+template <int N>
+[[gnu::always_inline]] inline void pair_block(const ContactConstants& c, double dt,
+                                              const MotionState* motion, const std::uint32_t* owner,
+                                              const std::uint32_t* partner,
+                                              const std::array<double*, 3>& spring, PairLoad* load,
+                                              std::size_t at, Lanes& max_overlap) {
+  using T = Pack<N>;
+  const double d = c.diameter_cm, rad = c.radius_cm;
+  const RelativeMotion<N> m = relative_motion<N>(motion, owner, partner);
+  const Vec3T<T> dr = m.dr;
+  const T r2 = dot(dr, dr);
+  const auto contact = r2 < d * d;
+  T d2;
+  for (int k = 0; k < N; ++k) d2.v[k] = simd::splat(d * d);
+  // A pair out of contact gets r = d (overlap 0), no relative velocity and no spring: its force,
+  // torque and spring then come out zero without masking each at the end, which would keep the
+  // mask and more lanes live through the contact law.
+  const T r = sqrt_of(select(contact, r2, d2));
+  const Vec3T<T> n = (1.0 / r) * dr;
+  const T overlap = d - r;
+  for (int k = 0; k < N; ++k) max_overlap = max_of(max_overlap, overlap.v[k]);
+  const Vec3T<T> none{};
+  const Vec3T<T> v = select3(contact, m.dv - cross(m.ws, rad * n), none);
+  Vec3T<T> s = select3(contact, load3<N>(spring, at), none);
+  const ContactForceT<T> f = contact_force(c, n, overlap, v, s, c.friction, dt);
+  store3<N>(spring, at, s);
+  const Vec3T<T> force = f.force, torque = rad * cross(f.tangential, n);
+  for (int k = 0; k < N; ++k) {
+    // Lanes to records: the transposes of (force, 0) and (torque, 0).
+    const Lanes zero{};
+    const Lanes fc[kLanes] = {force.x.v[k], force.y.v[k], force.z.v[k], zero};
+    const Lanes tc[kLanes] = {torque.x.v[k], torque.y.v[k], torque.z.v[k], zero};
+    Lanes fr[kLanes], tr[kLanes];
+    simd::transpose(fc, fr);
+    simd::transpose(tc, tr);
+    PairLoad* out = load + static_cast<std::size_t>(k * kLanes);
+    for (int q = 0; q < kLanes; ++q) {
+      simd::store(out[q].force, fr[q]);
+      simd::store(out[q].torque, tr[q]);
+    }
+  }
+}
+
+// The last, partial block of the pair loop: the missing lanes repeat the last pair and are not
+// written back.
+struct PairTail {
+  std::uint32_t owner[kLanes], partner[kLanes];
+  double spring[3][kLanes];
+  PairLoad load[kLanes];
+};
+
+}  // namespace
+
+SILOFLOW_KERNEL
+double pair_forces(const ContactConstants& constants, double dt, const MotionState* motion,
+                   PairArrays& pairs, std::size_t first, std::size_t last, PairLoad* load) {
+  // A local copy: the compiler then knows the stores below cannot change the constants and keeps
+  // them in registers instead of reloading them for every block.
+  const ContactConstants c = constants;
+  const std::array<double*, 3> spring{pairs.spring[0].data(), pairs.spring[1].data(),
+                                      pairs.spring[2].data()};
+  const std::uint32_t* owner = pairs.owner.data();
+  const std::uint32_t* partner = pairs.partner.data();
+  Lanes max_overlap{};
+  std::size_t p = first;
+  for (; p + kBlocksInFlight * kLanes <= last; p += kBlocksInFlight * kLanes) {
+    pair_block<kBlocksInFlight>(c, dt, motion, owner + p, partner + p, spring, load + (p - first),
+                                p, max_overlap);
+  }
+  for (; p + kLanes <= last; p += kLanes) {
+    pair_block<1>(c, dt, motion, owner + p, partner + p, spring, load + (p - first), p,
+                  max_overlap);
+  }
+  if (p < last) {
+    PairTail tail;
+    const std::size_t count = last - p;
+    for (std::size_t k = 0; k < static_cast<std::size_t>(kLanes); ++k) {
+      const std::size_t q = p + std::min(k, count - 1);
+      tail.owner[k] = owner[q], tail.partner[k] = partner[q];
+      for (int a = 0; a < 3; ++a) tail.spring[a][k] = spring[a][q];
+    }
+    pair_block<1>(c, dt, motion, tail.owner, tail.partner,
+                  {tail.spring[0], tail.spring[1], tail.spring[2]}, tail.load, 0, max_overlap);
+    for (std::size_t k = 0; k < count; ++k) {
+      for (int a = 0; a < 3; ++a) spring[a][p + k] = tail.spring[a][k];
+      load[p - first + k] = tail.load[k];
+    }
+  }
+  return simd::max_lane(max_overlap);
+}
+
+}  // namespace siloflow::dem

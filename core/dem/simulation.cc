@@ -1,0 +1,780 @@
+#include "core/dem/simulation.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <optional>
+#include <sstream>
+
+#include "core/dem/contact_law.h"
+#include "core/dem/simulation_impl.h"
+
+namespace siloflow::dem {
+
+using namespace detail;
+
+void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
+  const double d = c.diameter_cm;
+  dt = resolved_time_step_s(config);
+  half_dt = 0.5 * dt;
+  inv_mass = 1.0 / c.mass_g;
+  inv_inertia = 1.0 / c.inertia_g_cm2;
+  gap_cm = config.silo.gap_over_d * d;
+  skin_cm = config.numerics.skin_over_d * d;
+  cutoff2 = (d + skin_cm) * (d + skin_cm);
+  removal_z = -config.numerics.removal_depth_over_d * d;
+  x_limit = 0.5 * config.silo.width_cm + c.radius_cm;
+  double top = hopper_height_cm(config.silo);
+  for (const auto& b : beads) top = std::max(top, b.z);
+  walls_top = top + config.silo.width_cm + 10.0;
+  walls = build_walls(config.silo, open, walls_top);
+  scratch.resize(static_cast<std::size_t>(team.size()));
+
+  n = beads.size();
+  id.resize(n);
+  crossed.assign(n, 0);
+  for (auto* f : per_bead_doubles()) f->assign(n, 0.0);
+  motion.assign(n, MotionState{});
+  wall_seg.assign(n * kWallSlots, -1);
+  wall_xi.assign(n * kWallSlots * 3, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const BeadState& b = beads[i];
+    id[i] = b.id;
+    next_id = std::max(next_id, b.id + 1);
+    x[i] = b.x, y[i] = b.y, z[i] = b.z;
+    vx[i] = b.vx, vy[i] = b.vy, vz[i] = b.vz;
+    wx[i] = b.wx, wy[i] = b.wy, wz[i] = b.wz;
+    fz[i] = -c.mass_g * kGravity_cm_s2;  // the first half-kick sees gravity only
+    if (!(std::fabs(b.x) <= x_limit && b.y >= 0 && b.y <= gap_cm && b.z <= walls_top)) {
+      std::ostringstream s;
+      s << "bead " << b.id << " starts outside the silo at (" << b.x << ", " << b.y << ", " << b.z
+        << ") cm";
+      throw SimulationError(s.str());
+    }
+  }
+  pair_offset.assign(n + 1, 0);
+}
+
+void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
+  std::ostringstream s;
+  s.precision(6);
+  s << "numerical failure at t = " << time << " s (step " << step << "): bead " << id[index]
+    << " is at (" << x[index] << ", " << y[index] << ", " << z[index]
+    << ") cm, outside the silo (|x| <= " << x_limit << ", 0 <= y <= " << gap_cm
+    << ", z <= " << walls_top << ") or not finite; try a smaller time step";
+  throw SimulationError(s.str());
+}
+
+// --- the step ---------------------------------------------------------------------------------
+
+// The first half-kick and the drift, with the plate contacts at t + dt (force_kernels.h); then
+// this thread's exit-line crossings, to complete once the step's final velocity is known.
+void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  const BeadArrays beads = bead_arrays();
+  const DriftOutcome out =
+      drift_and_plates(c, dt, drift_domain(), beads, begin(tid), end(tid), ts.candidates);
+  start_bookkeeping(tid, out, step_now);
+}
+
+// The pairs and walls of the step now, its second half-kick and, when there is a next step, its
+// first half, chunk by chunk: a chunk's pair loads are summed while they are still in cache, and
+// their ring of slots is reused by the chunks after, so that they never travel to memory. A chunk
+// can be finished as soon as its pairs are, since a bead's pairs are the ones it owns and the ones
+// owned by beads before it. The head of a thread's range (the beads that are partners of earlier
+// threads' pairs) is finished after the barrier, once those pairs are done; its own pairs come
+// first, before any bead they reach has moved on.
+void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  const std::size_t b = begin(tid), h = head_end[static_cast<std::size_t>(tid)], e = end(tid);
+  const bool drift = next_step.has_value();
+  watch_crossings(tid);
+  ts.candidates.clear();
+  ts.wall_force.fill(Vec3{});
+  ts.wall_force[kWallKindCount] = ts.plate_load;
+  double max_overlap = ts.plate_overlap;
+  DriftOutcome out;
+  pair_loads(b, h, max_overlap);
+  for (std::size_t c0 = h; c0 < e; c0 += kSweepChunk) {
+    const std::size_t c1 = std::min(c0 + kSweepChunk, e);
+    pair_loads(c0, c1, max_overlap);
+    max_overlap = std::max(max_overlap, wall_forces(ts, c0, c1));
+    finish_range(ts, c0, c1, drift, out);
+  }
+  team.barrier();
+  max_overlap = std::max(max_overlap, wall_forces(ts, b, h));
+  finish_range(ts, b, h, drift, out);
+  ts.max_overlap = max_overlap;
+  complete_crossings(tid);
+  if (!drift) return;
+  // The head's crossings were found last: back to bead order.
+  std::sort(
+      ts.candidates.begin(), ts.candidates.end(),
+      [](const CrossingCandidate& p, const CrossingCandidate& q) { return p.index < q.index; });
+  start_bookkeeping(tid, out, *next_step);
+}
+
+// The pairs owned by beads [first, last) through the lane kernel, in runs of consecutive slots (a
+// ring wraps at most once in a run).
+void Simulation::Impl::pair_loads(std::size_t first, std::size_t last, double& max_overlap) {
+  const std::size_t end_pair = pair_offset[last];
+  for (std::size_t p = pair_offset[first]; p < end_pair;) {
+    const std::size_t slot = pair_slot[p];
+    std::size_t run = 1;
+    while (p + run < end_pair && pair_slot[p + run] == slot + run) ++run;
+    max_overlap = std::max(max_overlap, pair_forces(c, dt, motion.data(), pairs, p, p + run,
+                                                    pairs.load.data() + slot));
+    p += run;
+  }
+}
+
+// Beads [first, last) of a sweep: the second half-kick, with the first half of the next step
+// when `drift`; the watched beads' end of step, and the outcome merged into `out`.
+void Simulation::Impl::finish_range(ThreadScratch& ts, std::size_t first, std::size_t last,
+                                    bool drift, DriftOutcome& out) {
+  if (first >= last) return;
+  const auto from = std::lower_bound(ts.watch_bead.begin(), ts.watch_bead.end(), first);
+  const auto to = std::lower_bound(from, ts.watch_bead.end(), last);
+  const auto offset = from - ts.watch_bead.begin();
+  const double weight = c.mass_g * kGravity_cm_s2;
+  const std::uint32_t* watch = ts.watch_bead.data() + offset;
+  const auto watch_count = static_cast<std::size_t>(to - from);
+  StepEnd* watched = ts.watched.data() + offset;
+  if (!drift) {
+    second_half_kick(drift_domain(), bead_arrays(), pairs, incidences, weight, first, last, watch,
+                     watch_count, watched);
+    return;
+  }
+  const DriftOutcome part =
+      kick_and_drift(c, dt, drift_domain(), bead_arrays(), pairs, incidences, weight, first, last,
+                     watch, watch_count, watched, ts.candidates);
+  out.max_displacement2 = std::max(out.max_displacement2, part.max_displacement2);
+  out.max_overlap = std::max(out.max_overlap, part.max_overlap);
+  for (std::size_t k = 0; k < 3; ++k) out.plate_load[k] += part.plate_load[k];
+  if (part.first_outside && (!out.first_outside || *part.first_outside < *out.first_outside)) {
+    out.first_outside = part.first_outside;
+  }
+}
+
+// After a new list: each thread's head, the slot of every pair's load, and the incidence table
+// that reads them. A thread's ring holds as many loads as are written, in its sweep, between a
+// load and the last time a bead reads it: the bead's chunk, or a later thread's head.
+void Simulation::Impl::lay_out_pair_loads() {
+  const auto nt = static_cast<std::size_t>(team.size());
+  head_end.assign(nt, 0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const int ti = static_cast<int>(t);
+    std::size_t h = begin(ti);
+    for (std::size_t p = 0; p < pair_offset[begin(ti)]; ++p) {
+      h = std::max<std::size_t>(h, pairs.partner[p] + 1);
+    }
+    head_end[t] = std::min(h, end(ti));
+  }
+  pair_slot.resize(pairs.size());
+  std::size_t next = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::size_t b = begin(static_cast<int>(t)), h = head_end[t], e = end(static_cast<int>(t));
+    for (std::size_t p = pair_offset[b]; p < pair_offset[h]; ++p) {
+      pair_slot[p] = static_cast<std::uint32_t>(next++);
+    }
+    const std::size_t first = pair_offset[h], last = pair_offset[e];
+    const auto written_by_then = [&](std::size_t bead) {
+      if (bead >= e) return last;
+      return static_cast<std::size_t>(
+          pair_offset[std::min(h + ((bead - h) / kSweepChunk + 1) * kSweepChunk, e)]);
+    };
+    std::size_t size = 0;
+    for (std::size_t p = first; p < last; ++p) {
+      size = std::max(
+          {size, written_by_then(pairs.owner[p]) - p, written_by_then(pairs.partner[p]) - p});
+    }
+    for (std::size_t p = first; p < last; ++p) {
+      pair_slot[p] = static_cast<std::uint32_t>(next + (p - first) % size);
+    }
+    next += size;
+  }
+  pairs.load.assign(next + 1, PairLoad{});  // the last one stays zero
+  incidences.build(pairs, n, pair_slot, static_cast<std::uint32_t>(next));
+}
+
+// What the first half of a step found: the flags every thread reads after the barrier, and the
+// beads that crossed the exit line, to complete at the end of the step.
+void Simulation::Impl::start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  ts.max_displacement2 = out.max_displacement2;
+  ts.plate_overlap = out.max_overlap;
+  ts.plate_load = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
+  ts.bad_index = out.first_outside ? static_cast<std::uint32_t>(*out.first_outside) : kNone;
+  ts.pending.clear();
+  const double t_now = static_cast<double>(step_now) * dt;
+  for (const CrossingCandidate& k : ts.candidates) {
+    crossed[k.index] = 1;
+    ts.pending.push_back(
+        {k.index, step_now, 0, id[k.index], t_now, k.x_old, k.z_old, k.vx_old, k.vz_old});
+  }
+  ts.candidates.clear();
+}
+
+// The walls of beads [b, e), which few beads touch: their force and torque added to f, t, their
+// load to the thread's wall forces. Returns the largest overlap.
+double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size_t e) {
+  double max_overlap = 0.0;
+  const double rad = c.radius_cm, mu = c.friction;
+  for (std::size_t i = b; i < e; ++i) {
+    if (wall_seg[i * kWallSlots] < 0) continue;
+    const MotionState& mi = motion[i];
+    const Vec3 ri{mi.x, mi.y, mi.z}, vi{mi.vx, mi.vy, mi.vz}, wi{mi.wx, mi.wy, mi.wz};
+    Vec3 force{fx[i], fy[i], fz[i]}, torque{tx[i], ty[i], tz[i]};
+    for (int k = 0; k < kWallSlots; ++k) {
+      const int seg = wall_seg[i * kWallSlots + static_cast<std::size_t>(k)];
+      if (seg < 0) break;
+      double* wxi = &wall_xi[(i * kWallSlots + static_cast<std::size_t>(k)) * 3];
+      const WallSegment& w = walls[static_cast<std::size_t>(seg)];
+      const double ex = w.bx_cm - w.ax_cm, ez = w.bz_cm - w.az_cm;
+      const double t = ((ri.x - w.ax_cm) * ex + (ri.z - w.az_cm) * ez) / (ex * ex + ez * ez);
+      double cx, cz;
+      bool touch = true;
+      if (t < 0.0) {
+        touch = w.a_is_edge;
+        cx = w.ax_cm, cz = w.az_cm;
+      } else if (t > 1.0) {
+        touch = w.b_is_edge;
+        cx = w.bx_cm, cz = w.bz_cm;
+      } else {
+        cx = w.ax_cm + t * ex, cz = w.az_cm + t * ez;
+      }
+      const double ddx = ri.x - cx, ddz = ri.z - cz;
+      const double dist2 = ddx * ddx + ddz * ddz;
+      if (!touch || dist2 >= rad * rad) {
+        wxi[0] = wxi[1] = wxi[2] = 0.0;
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      const Vec3 nrm{ddx / dist, 0.0, ddz / dist};
+      const double overlap = rad - dist;
+      max_overlap = std::max(max_overlap, overlap);
+      Vec3 s{wxi[0], wxi[1], wxi[2]};
+      const ContactForce f = contact_force(c, nrm, overlap, vi - rad * cross(wi, nrm), s, mu, dt);
+      wxi[0] = s.x, wxi[1] = s.y, wxi[2] = s.z;
+      force = force + f.force;
+      torque = torque + rad * cross(f.tangential, nrm);
+      Vec3& load = ts.wall_force[static_cast<std::size_t>(w.kind)];
+      load = load - f.force;
+    }
+    fx[i] = force.x, fy[i] = force.y, fz[i] = force.z;
+    tx[i] = torque.x, ty[i] = torque.y, tz[i] = torque.z;
+  }
+  return max_overlap;
+}
+
+// This thread's beads among the step's crossings, in bead order (a rebuild renumbers them).
+void Simulation::Impl::watch_crossings(int tid) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  const std::size_t b = begin(tid), e = end(tid);
+  ts.watch_pending.clear();
+  for (std::uint32_t q = 0; q < pending.size(); ++q) {
+    if (pending[q].index >= b && pending[q].index < e) ts.watch_pending.push_back(q);
+  }
+  std::sort(ts.watch_pending.begin(), ts.watch_pending.end(),
+            [&](std::uint32_t p, std::uint32_t q) { return pending[p].index < pending[q].index; });
+  ts.watch_bead.clear();
+  for (const std::uint32_t q : ts.watch_pending) ts.watch_bead.push_back(pending[q].index);
+  ts.watched.resize(ts.watch_bead.size());
+}
+
+// The exact crossing time for a constant acceleration over the step, and the velocity and
+// position there (exact for free fall).
+void Simulation::Impl::complete_crossings(int tid) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  for (std::size_t k = 0; k < ts.watch_pending.size(); ++k) {
+    const PendingCrossing& pc = pending[ts.watch_pending[k]];
+    const StepEnd& end = ts.watched[k];
+    const double az = (end.vz - pc.vz_old) / dt, ax = (end.vx - pc.vx_old) / dt;
+    double tau = -1.0;
+    const double disc = pc.vz_old * pc.vz_old - 2.0 * az * pc.z_old;
+    if (az != 0.0 && disc >= 0.0) {
+      // Roots of z_old + v τ + a τ²/2 = 0, computed without cancellation.
+      const double q = -0.5 * (pc.vz_old - std::sqrt(disc));
+      const double r1 = q / (0.5 * az), r2 = q != 0.0 ? pc.z_old / q : -1.0;
+      for (double r : {r1, r2}) {
+        if (r >= 0.0 && r <= dt * (1.0 + 1e-9) && (tau < 0.0 || r < tau)) tau = r;
+      }
+    }
+    if (tau < 0.0) tau = dt * pc.z_old / (pc.z_old - end.z);  // linear fallback
+    ExitCrossing ec;
+    ec.time_s = pc.t0_s + tau;
+    ec.bead_id = pc.bead_id;
+    ec.x_cm = pc.x_old + pc.vx_old * tau + 0.5 * ax * tau * tau;
+    ec.vx_cm_s = pc.vx_old + ax * tau;
+    ec.vz_cm_s = pc.vz_old + az * tau;
+    ts.finished.push_back({pc.step, pc.sequence, ec});
+  }
+}
+
+bool Simulation::Impl::overlap_exceeded() const {
+  for (const ThreadScratch& ts : scratch) {
+    if (ts.max_overlap > config.numerics.max_overlap_over_d * c.diameter_cm) return true;
+  }
+  return false;
+}
+
+void Simulation::Impl::body(int tid, std::int64_t steps) {
+  const double trigger2 = 0.25 * skin_cm * skin_cm;
+  const std::size_t nt = scratch.size();
+  const std::int64_t first_step = step;
+  if (tid == 0) steps_done = 0;
+  // Each sweep over the beads but the last finishes one step and starts the next.
+  integrate_first(tid, first_step);
+  for (std::int64_t s = 0; s < steps; ++s) {
+    team.barrier();
+    // Every thread reads the same flags and so takes the same branch. The last sweep's overlap
+    // came before its drift.
+    if (s > 0 && overlap_exceeded()) return;
+    double maxd2 = 0.0;
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (scratch[t].bad_index != kNone) return;
+      maxd2 = std::max(maxd2, scratch[t].max_displacement2);
+    }
+    if (tid == 0) {
+      pending.clear();
+      for (auto& ts : scratch) {
+        for (auto& pc : ts.pending) {
+          pc.sequence = static_cast<std::uint32_t>(pending.size());
+          pending.push_back(pc);
+        }
+      }
+    }
+    if (rebuild_needed || maxd2 > trigger2) rebuild(tid);
+    const bool last = s + 1 == steps;
+    sweep(tid, last ? std::optional<std::int64_t>{} : first_step + s + 1);
+    if (tid == 0) steps_done = s + 1;
+  }
+}
+
+// --- the neighbour list ----------------------------------------------------------------------
+
+void Simulation::Impl::rebuild(int tid) {
+  team.barrier();  // everyone has read rebuild_needed and the displacement flags
+  if (tid == 0) {
+    rebuild_sort();
+    rebuild_history();
+    counts.resize(n);
+  }
+  team.barrier();
+  rebuild_count(tid);
+  team.barrier();
+  if (tid == 0) {
+    pair_offset.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) pair_offset[i + 1] = pair_offset[i] + counts[i];
+    const std::size_t np = pair_offset[n];
+    pairs.resize(np);
+  }
+  team.barrier();
+  rebuild_fill(tid);
+  team.barrier();
+  if (tid == 0) {
+    lay_out_pair_loads();
+    rebuild_needed = false;
+    walls_changed = false;
+    ++rebuilds;
+  }
+  team.barrier();
+}
+
+void Simulation::Impl::rebuild_sort() {
+  const std::size_t n_old = n;
+  // Beads below the removal depth leave, or are put back on top of the packing at rest.
+  std::vector<std::uint32_t> fallen;
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (z[i] < removal_z) fallen.push_back(static_cast<std::uint32_t>(i));
+  }
+  old_to_new.assign(n_old, kNone);
+  std::vector<std::uint8_t> gone(n_old, 0);
+  for (const std::uint32_t i : fallen) {
+    if (config.numerics.reinject) {
+      reinject_bead(i);
+    } else {
+      gone[i] = 1;
+      ++removed;
+    }
+  }
+
+  // Counting sort by cell of a 2-D grid in x–z whose cells are one cutoff wide.
+  double zmin = INFINITY, zmax = -INFINITY;
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (gone[i]) continue;
+    zmin = std::min(zmin, z[i]);
+    zmax = std::max(zmax, z[i]);
+  }
+  if (!std::isfinite(zmin)) zmin = zmax = 0.0;
+  const double cell = c.diameter_cm + skin_cm;
+  grid_x0 = -x_limit - cell;
+  grid_z0 = zmin - cell;
+  grid_inv = 1.0 / cell;
+  grid_nx = static_cast<int>((2.0 * (x_limit + cell)) * grid_inv) + 1;
+  grid_nz = static_cast<int>((zmax - grid_z0 + cell) * grid_inv) + 1;
+  const std::size_t ncell = static_cast<std::size_t>(grid_nx) * static_cast<std::size_t>(grid_nz);
+  cell_start.assign(ncell + 1, 0);
+  cell_of.assign(n_old, 0);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (gone[i]) continue;
+    const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
+    const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
+    cell_of[i] = static_cast<std::uint32_t>(cz * grid_nx + cx);
+    ++cell_start[cell_of[i] + 1];
+  }
+  for (std::size_t k = 0; k < ncell; ++k) cell_start[k + 1] += cell_start[k];
+  const std::size_t n_new = cell_start[ncell];
+  order.assign(n_new, 0);
+  std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (gone[i]) continue;
+    const std::uint32_t k = fill[cell_of[i]]++;
+    order[k] = static_cast<std::uint32_t>(i);
+    old_to_new[i] = k;
+  }
+  for (PendingCrossing& pc : pending) pc.index = old_to_new[pc.index];
+}
+
+// A fallen bead comes back at rest, as a new bead, at a random x on the insertion line (one bead
+// above the packing as it was at the opening) where it overlaps nobody; higher if that row is full.
+void Simulation::Impl::reinject_bead(std::uint32_t i) {
+  const double d = c.diameter_cm;
+  const double half_room = 0.5 * config.silo.width_cm - 0.55 * d;
+  const double clear2 = (1.05 * d) * (1.05 * d);
+  double zi = insertion_z, xi = 0.0;
+  for (int attempt = 0;; ++attempt) {
+    if (attempt > 0 && attempt % 64 == 0) zi += 1.05 * d;
+    xi = rng.uniform(-half_room, half_room);
+    bool free = true;
+    for (std::size_t j = 0; j < n && free; ++j) {
+      const double dx = x[j] - xi, dz = z[j] - zi;
+      free = j == i || dx * dx + dz * dz >= clear2;
+    }
+    if (free) break;
+  }
+  ++reinjected;
+  id[i] = next_id++;
+  crossed[i] = 0;
+  x[i] = xi;
+  y[i] = 0.5 * gap_cm;
+  z[i] = zi;
+  vx[i] = vy[i] = vz[i] = wx[i] = wy[i] = wz[i] = 0.0;
+  motion[i] = {x[i], y[i], z[i], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  // Here (between the drift and the contacts) f, t hold the plates' force, none at mid-gap.
+  fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
+  plate_sx[i] = plate_sy[i] = plate_sz[i] = 0.0;
+  std::fill_n(&wall_seg[i * kWallSlots], kWallSlots, std::int8_t{-1});
+  std::fill_n(&wall_xi[i * kWallSlots * 3], kWallSlots * 3, 0.0);
+}
+
+void Simulation::Impl::rebuild_history() {
+  const std::size_t n_old = n, n_new = order.size();
+  // The old list's live springs, canonical from the lower new index's side.
+  hist_offset.assign(n_new + 1, 0);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
+      const double xi[3] = {pairs.spring[0][p], pairs.spring[1][p], pairs.spring[2][p]};
+      if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) continue;
+      const std::uint32_t a = old_to_new[i], b = old_to_new[pairs.partner[p]];
+      if (a == kNone || b == kNone) continue;
+      ++hist_offset[std::min(a, b) + 1];
+    }
+  }
+  for (std::size_t k = 0; k < n_new; ++k) hist_offset[k + 1] += hist_offset[k];
+  hist_partner.resize(hist_offset[n_new]);
+  hist_xi.resize(3 * hist_offset[n_new]);
+  std::vector<std::uint32_t> fill(hist_offset.begin(), hist_offset.end() - 1);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
+      const double xi[3] = {pairs.spring[0][p], pairs.spring[1][p], pairs.spring[2][p]};
+      if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) continue;
+      const std::uint32_t a = old_to_new[i], b = old_to_new[pairs.partner[p]];
+      if (a == kNone || b == kNone) continue;
+      const double sign = a < b ? 1.0 : -1.0;
+      const std::uint32_t k = fill[std::min(a, b)]++;
+      hist_partner[k] = std::max(a, b);
+      hist_xi[3 * k] = sign * xi[0];
+      hist_xi[3 * k + 1] = sign * xi[1];
+      hist_xi[3 * k + 2] = sign * xi[2];
+    }
+  }
+
+  // Bead arrays into the new order.
+  auto permute = [&](auto& v, std::size_t stride, auto& tmp) {
+    tmp.resize(n_new * stride);
+    for (std::size_t k = 0; k < n_new; ++k) {
+      const std::size_t from = order[k];
+      for (std::size_t s = 0; s < stride; ++s) tmp[k * stride + s] = v[from * stride + s];
+    }
+    v.swap(tmp);
+  };
+  for (auto* f : per_bead_doubles()) permute(*f, 1, tmp_d1);
+  permute(motion, 1, tmp_motion);
+  permute(id, 1, tmp_i64);
+  permute(crossed, 1, tmp_u8);
+  permute(wall_seg, kWallSlots, tmp_i8);
+  permute(wall_xi, kWallSlots * 3, tmp_d9);
+  n = n_new;
+}
+
+// Calls visit(j) for every later bead j within the cutoff of bead i: the own cell (later beads
+// only) and the four cells after it in sort order, so each pair is seen once.
+template <typename Visit>
+void Simulation::Impl::for_each_half_neighbour(std::size_t i, Visit visit) const {
+  const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
+  const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
+  const int dcx[5] = {0, 1, -1, 0, 1}, dcz[5] = {0, 0, 1, 1, 1};
+  for (int k = 0; k < 5; ++k) {
+    const int ax = cx + dcx[k], az = cz + dcz[k];
+    if (ax < 0 || ax >= grid_nx || az >= grid_nz) continue;
+    const std::size_t cell = static_cast<std::size_t>(az) * static_cast<std::size_t>(grid_nx) +
+                             static_cast<std::size_t>(ax);
+    const std::uint32_t first = k == 0 ? static_cast<std::uint32_t>(i + 1) : 0u;
+    for (std::uint32_t j = std::max(cell_start[cell], first); j < cell_start[cell + 1]; ++j) {
+      const double dx = x[i] - x[j], dz = z[i] - z[j];
+      if (dx * dx + dz * dz < cutoff2) visit(j);
+    }
+  }
+}
+
+void Simulation::Impl::rebuild_count(int tid) {
+  const std::size_t e = end(tid);
+  for (std::size_t i = begin(tid); i < e; ++i) {
+    std::uint32_t count = 0;
+    for_each_half_neighbour(i, [&](std::uint32_t) { ++count; });
+    counts[i] = count;
+  }
+}
+
+void Simulation::Impl::rebuild_fill(int tid) {
+  const std::size_t e = end(tid);
+  for (std::size_t i = begin(tid); i < e; ++i) {
+    std::uint32_t p = pair_offset[i];
+    for_each_half_neighbour(i, [&](std::uint32_t j) {
+      pairs.owner[p] = static_cast<std::uint32_t>(i);
+      pairs.partner[p] = j;
+      double xi[3] = {0.0, 0.0, 0.0};
+      for (std::uint32_t h = hist_offset[i]; h < hist_offset[i + 1]; ++h) {
+        if (hist_partner[h] == j) {
+          std::copy_n(&hist_xi[3 * h], 3, xi);
+          break;
+        }
+      }
+      for (int a = 0; a < 3; ++a) pairs.spring[static_cast<std::size_t>(a)][p] = xi[a];
+      ++p;
+    });
+    wall_candidates(i, !walls_changed);
+    x0[i] = x[i];
+    z0[i] = z[i];
+  }
+}
+
+void Simulation::Impl::wall_candidates(std::size_t i, bool keep_history) {
+  std::int8_t old_seg[kWallSlots];
+  double old_xi[kWallSlots * 3];
+  std::copy_n(&wall_seg[i * kWallSlots], kWallSlots, old_seg);
+  std::copy_n(&wall_xi[i * kWallSlots * 3], kWallSlots * 3, old_xi);
+  const double reach = c.radius_cm + skin_cm;
+  int slot = 0;
+  for (std::size_t s = 0; s < walls.size(); ++s) {
+    const WallSegment& w = walls[s];
+    const double ex = w.bx_cm - w.ax_cm, ez = w.bz_cm - w.az_cm;
+    double t = ((x[i] - w.ax_cm) * ex + (z[i] - w.az_cm) * ez) / (ex * ex + ez * ez);
+    t = std::clamp(t, 0.0, 1.0);
+    const double dx = x[i] - (w.ax_cm + t * ex), dz = z[i] - (w.az_cm + t * ez);
+    if (dx * dx + dz * dz >= reach * reach) continue;
+    if (slot == kWallSlots) {
+      // Never throw inside the team (the others would wait at the next barrier): flag it.
+      wall_overflow.store(true, std::memory_order_relaxed);
+      break;
+    }
+    double* xi = &wall_xi[(i * kWallSlots + static_cast<std::size_t>(slot)) * 3];
+    xi[0] = xi[1] = xi[2] = 0.0;
+    for (int k = 0; keep_history && k < kWallSlots; ++k) {
+      if (old_seg[k] == static_cast<std::int8_t>(s)) std::copy_n(&old_xi[k * 3], 3, xi);
+    }
+    wall_seg[i * kWallSlots + static_cast<std::size_t>(slot)] = static_cast<std::int8_t>(s);
+    ++slot;
+  }
+  for (int k = slot; k < kWallSlots; ++k) {
+    wall_seg[i * kWallSlots + static_cast<std::size_t>(k)] = -1;
+    std::fill_n(&wall_xi[(i * kWallSlots + static_cast<std::size_t>(k)) * 3], 3, 0.0);
+  }
+}
+
+// --- the public face -------------------------------------------------------------------------
+
+Simulation::Simulation(const SimulationConfig& config, const std::vector<BeadState>& beads,
+                       int threads)
+    : impl_(std::make_unique<Impl>(config, threads)) {
+  const auto errors = validate(config);
+  if (!errors.empty()) throw std::invalid_argument(errors.front().message());
+  impl_->setup(beads);
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::set_orifice_open(bool open) {
+  if (open == impl_->open) return;
+  impl_->open = open;
+  if (open) {
+    // Reinjected beads keep the fill at the height it had when the flow began.
+    double top = 0.0;
+    for (std::size_t i = 0; i < impl_->n; ++i) top = std::max(top, impl_->z[i]);
+    impl_->insertion_z = top + impl_->c.diameter_cm;
+  }
+  impl_->walls = build_walls(impl_->config.silo, open, impl_->walls_top);
+  impl_->walls_changed = true;
+  impl_->rebuild_needed = true;
+}
+
+bool Simulation::orifice_open() const {
+  return impl_->open;
+}
+
+void Simulation::advance(std::int64_t steps) {
+  Impl& s = *impl_;
+  if (steps <= 0) return;
+  for (auto& ts : s.scratch) ts.finished.clear();
+  s.team.run([&](int tid) { s.body(tid, steps); });
+  s.step += s.steps_done;
+  s.time = static_cast<double>(s.step) * s.dt;
+  s.last_max_overlap = 0.0;
+  std::vector<FinishedCrossing> done;
+  for (auto& ts : s.scratch) {
+    s.last_max_overlap = std::max(s.last_max_overlap, ts.max_overlap);
+    done.insert(done.end(), ts.finished.begin(), ts.finished.end());
+  }
+  std::sort(done.begin(), done.end(), [](const FinishedCrossing& a, const FinishedCrossing& b) {
+    return a.step != b.step ? a.step < b.step : a.sequence < b.sequence;
+  });
+  for (const auto& f : done) s.crossings.push_back(f.crossing);
+  if (s.wall_overflow.load()) {
+    throw SimulationError("a bead is near more than three walls at once; the silo is too small");
+  }
+  const double bound = s.config.numerics.max_overlap_over_d * s.c.diameter_cm;
+  if (s.last_max_overlap > bound) {
+    std::ostringstream m;
+    m << "numerical failure at t = " << s.time << " s (step " << s.step << "): an overlap of "
+      << s.last_max_overlap / s.c.diameter_cm << " d exceeds the bound of "
+      << s.config.numerics.max_overlap_over_d << " d; try a smaller time step";
+    throw SimulationError(m.str());
+  }
+  // After the overlap: in a sweep the pairs come before the drift.
+  for (const auto& ts : s.scratch) {
+    if (ts.bad_index != kNone) s.fail_bad_bead(ts.bad_index);
+  }
+}
+
+std::int64_t Simulation::step_count() const {
+  return impl_->step;
+}
+double Simulation::time_s() const {
+  return impl_->time;
+}
+double Simulation::time_step_s() const {
+  return impl_->dt;
+}
+std::size_t Simulation::bead_count() const {
+  return impl_->n;
+}
+int Simulation::threads() const {
+  return impl_->team.size();
+}
+
+std::vector<ExitCrossing> Simulation::take_crossings() {
+  std::vector<ExitCrossing> out;
+  out.swap(impl_->crossings);
+  std::stable_sort(out.begin(), out.end(), [](const ExitCrossing& a, const ExitCrossing& b) {
+    return a.time_s < b.time_s;
+  });
+  return out;
+}
+
+double Simulation::kinetic_energy_erg() const {
+  const Impl& s = *impl_;
+  double e = 0.0;
+  for (std::size_t i = 0; i < s.n; ++i) {
+    e += 0.5 * s.c.mass_g * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]);
+    e += 0.5 * s.c.inertia_g_cm2 * (s.wx[i] * s.wx[i] + s.wy[i] * s.wy[i] + s.wz[i] * s.wz[i]);
+  }
+  return e;
+}
+
+double Simulation::max_overlap_over_d() const {
+  return impl_->last_max_overlap / impl_->c.diameter_cm;
+}
+std::int64_t Simulation::neighbour_rebuilds() const {
+  return impl_->rebuilds;
+}
+std::size_t Simulation::neighbour_pairs() const {
+  return impl_->pairs.size();
+}
+std::int64_t Simulation::beads_removed() const {
+  return impl_->removed;
+}
+std::int64_t Simulation::beads_reinjected() const {
+  return impl_->reinjected;
+}
+
+std::array<double, 3> Simulation::wall_force_dyn(WallKind kind) const {
+  Vec3 sum{};
+  for (const auto& ts : impl_->scratch) sum = sum + ts.wall_force[static_cast<std::size_t>(kind)];
+  return {sum.x, sum.y, sum.z};
+}
+
+std::array<double, 3> Simulation::plate_force_dyn() const {
+  Vec3 sum{};
+  for (const auto& ts : impl_->scratch) sum = sum + ts.wall_force[kWallKindCount];
+  return {sum.x, sum.y, sum.z};
+}
+
+std::vector<BeadState> Simulation::beads() const {
+  const Impl& s = *impl_;
+  std::vector<BeadState> out(s.n);
+  for (std::size_t i = 0; i < s.n; ++i) {
+    out[i] = {s.id[i], s.x[i],  s.y[i],  s.z[i],  s.vx[i],
+              s.vy[i], s.vz[i], s.wx[i], s.wy[i], s.wz[i]};
+  }
+  std::sort(out.begin(), out.end(),
+            [](const BeadState& a, const BeadState& b) { return a.id < b.id; });
+  return out;
+}
+
+std::vector<std::array<double, 2>> Simulation::centres_near_exit(double half_height_cm) const {
+  const Impl& s = *impl_;
+  std::vector<std::array<double, 2>> out;
+  for (std::size_t i = 0; i < s.n; ++i) {
+    if (std::fabs(s.z[i]) < half_height_cm) out.push_back({s.x[i], s.z[i]});
+  }
+  return out;
+}
+
+const ContactConstants& Simulation::constants() const {
+  return impl_->c;
+}
+const SimulationConfig& Simulation::config() const {
+  return impl_->config;
+}
+const std::vector<WallSegment>& Simulation::walls() const {
+  return impl_->walls;
+}
+
+std::size_t Simulation::memory_bytes() const {
+  const Impl& s = *impl_;
+  std::size_t bytes = 0;
+  auto add = [&](const auto& v) { bytes += v.capacity() * sizeof(v[0]); };
+  for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) add(*f);
+  add(s.id), add(s.crossed), add(s.wall_seg), add(s.wall_xi);
+  add(s.pair_offset), add(s.pair_slot);
+  bytes += s.pairs.bytes() + s.incidences.bytes();
+  add(s.motion);
+  add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);
+  add(s.hist_offset), add(s.hist_partner), add(s.hist_xi);
+  add(s.tmp_d1), add(s.tmp_d9);
+  return bytes;
+}
+
+}  // namespace siloflow::dem

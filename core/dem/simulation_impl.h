@@ -1,0 +1,168 @@
+// The engine's internals, shared by its translation units (the step, the neighbour list, the
+// checkpoint codec). Not part of the public interface: include simulation.h.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/dem/force_kernels.h"
+#include "core/dem/rng.h"
+#include "core/dem/simulation.h"
+#include "core/dem/thread_team.h"
+#include "core/dem/vec3.h"
+
+namespace siloflow::dem {
+namespace detail {
+
+constexpr int kWallSlots = 3;  // segments a bead can be near at once (a corner has two)
+constexpr std::uint32_t kNone = 0xffffffffu;
+// Beads per chunk of a sweep: their pairs' loads (some 190 kB) stay in a core's L2 cache until the
+// second half-kick sums them.
+constexpr std::size_t kSweepChunk = 1024;
+
+// An exit-line crossing seen in the first half of a step, completed once the step's final velocity
+// is known.
+struct PendingCrossing {
+  std::uint32_t index;
+  std::int64_t step;
+  std::uint32_t sequence;
+  std::int64_t bead_id;
+  double t0_s, x_old, z_old, vx_old, vz_old;
+};
+
+struct FinishedCrossing {
+  std::int64_t step;
+  std::uint32_t sequence;
+  ExitCrossing crossing;
+};
+
+struct alignas(64) ThreadScratch {
+  double max_displacement2 = 0.0;
+  double max_overlap = 0.0;
+  std::uint32_t bad_index = kNone;  // first bead of this thread that left the domain or went NaN
+  std::vector<PendingCrossing> pending;
+  std::vector<FinishedCrossing> finished;
+  std::vector<CrossingCandidate> candidates;
+  std::array<Vec3, kWallKindCount + 1> wall_force{};  // last slot: the plates
+  double plate_overlap = 0.0;  // the plates' share of this step, found in the first half
+  Vec3 plate_load{};
+  // The crossings of the step now ending that this thread completes: their beads (sorted), their
+  // places in Impl::pending, and the beads' state at the end of the step.
+  std::vector<std::uint32_t> watch_bead, watch_pending;
+  std::vector<StepEnd> watched;
+};
+
+}  // namespace detail
+
+struct Simulation::Impl {
+  Impl(const SimulationConfig& cfg, int threads)
+      : config(cfg), c(derive_contact_constants(cfg.material)), team(threads), rng(cfg.seed) {}
+
+  SimulationConfig config;
+  ContactConstants c;
+  ThreadTeam team;
+  Rng rng;
+  double dt = 0, half_dt = 0, inv_mass = 0, inv_inertia = 0, gap_cm = 0;
+  double skin_cm = 0, cutoff2 = 0, removal_z = 0, walls_top = 0, x_limit = 0;
+  bool open = false;
+  bool walls_changed = true;
+  bool rebuild_needed = true;
+  std::vector<WallSegment> walls;
+  std::int64_t step = 0;  // advanced only between team runs; threads count their own steps
+  double time = 0.0;
+  std::int64_t steps_done = 0;
+  std::int64_t next_id = 0;
+  std::int64_t rebuilds = 0, removed = 0, reinjected = 0;
+  double last_max_overlap = 0.0;
+  double insertion_z = 0.0;  // where reinjected beads come back
+  std::atomic<bool> wall_overflow{false};
+  std::vector<detail::ThreadScratch> scratch;
+  std::vector<detail::PendingCrossing> pending;  // this step's, all threads, in bead order
+  std::vector<ExitCrossing> crossings;           // not yet taken
+
+  // Beads, structure of arrays, in cell order.
+  std::size_t n = 0;
+  std::vector<std::int64_t> id;
+  std::vector<std::uint8_t> crossed;
+  std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;  // v, ω: full step after a step
+  std::vector<MotionState> motion;                      // for the force loop
+  std::vector<double> fx, fy, fz, tx, ty, tz;           // force, torque of the last step
+  std::vector<double> x0, z0;                           // positions at the last rebuild
+  std::vector<std::int8_t> wall_seg;                    // n × detail::kWallSlots, −1 = empty
+  std::vector<double> wall_xi;                          // n × detail::kWallSlots × 3
+  std::vector<double> plate_sx, plate_sy, plate_sz;     // the spring of the plate contact
+
+  // Half neighbour list (CSR by owner) with each pair's spring and its last force and torque,
+  // and each bead's pairs, owned or partnered.
+  std::vector<std::uint32_t> pair_offset;
+  PairArrays pairs;
+  IncidenceTable incidences;
+  // Where each pair's load goes (Impl::sweep): per thread, a ring for the pairs of the beads past
+  // its head, reused chunk after chunk once no bead needs a record any more, and a slot each for
+  // its head's pairs; the last slot stays zero.
+  std::vector<std::size_t> head_end;     // per thread
+  std::vector<std::uint32_t> pair_slot;  // per pair
+
+  // Rebuild scratch.
+  std::vector<std::uint32_t> order, old_to_new, cell_of, cell_start, counts;
+  std::vector<std::uint32_t> hist_offset, hist_partner;
+  std::vector<double> hist_xi;
+  // One spare buffer per stride: permuting swaps buffers, and a shared spare would hand the
+  // largest capacity to every array in turn.
+  std::vector<double> tmp_d1, tmp_d9;
+  std::vector<MotionState> tmp_motion;
+  std::vector<std::int64_t> tmp_i64;
+  std::vector<std::uint8_t> tmp_u8;
+  std::vector<std::int8_t> tmp_i8;
+  int grid_nx = 0, grid_nz = 0;
+  double grid_x0 = 0, grid_z0 = 0, grid_inv = 0;
+
+  std::vector<std::vector<double>*> per_bead_doubles() {
+    return {&x,  &y,  &z,  &vx, &vy, &vz, &wx, &wy,       &wz,       &fx,
+            &fy, &fz, &tx, &ty, &tz, &x0, &z0, &plate_sx, &plate_sy, &plate_sz};
+  }
+
+  BeadArrays bead_arrays() {
+    return {x.data(),  y.data(),  z.data(),       vx.data(),       vy.data(),       vz.data(),
+            wx.data(), wy.data(), wz.data(),      fx.data(),       fy.data(),       fz.data(),
+            tx.data(), ty.data(), tz.data(),      plate_sx.data(), plate_sy.data(), plate_sz.data(),
+            x0.data(), z0.data(), crossed.data(), motion.data()};
+  }
+  Domain drift_domain() const {
+    return {x_limit, gap_cm, walls_top, half_dt * inv_mass, half_dt * inv_inertia};
+  }
+
+  std::size_t begin(int t) const { return ThreadTeam::begin(n, t, team.size()); }
+  std::size_t end(int t) const { return ThreadTeam::begin(n, t + 1, team.size()); }
+
+  void setup(const std::vector<BeadState>& beads);
+  void body(int tid, std::int64_t steps);
+  void integrate_first(int tid, std::int64_t step_now);
+  // The rest of the step, and the first half of next_step when there is one.
+  void sweep(int tid, std::optional<std::int64_t> next_step);
+  void pair_loads(std::size_t first_bead, std::size_t last_bead, double& max_overlap);
+  void finish_range(detail::ThreadScratch& ts, std::size_t first, std::size_t last, bool drift,
+                    DriftOutcome& out);
+  double wall_forces(detail::ThreadScratch& ts, std::size_t first, std::size_t last);
+  void lay_out_pair_loads();  // after a new list: heads, rings, incidence table
+  bool overlap_exceeded() const;
+  void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now);
+  void watch_crossings(int tid);
+  void complete_crossings(int tid);
+  void rebuild(int tid);
+  void rebuild_sort();     // serial: remove/reinject, cell sort, old → new map
+  void rebuild_history();  // serial: the old list's springs by new index; beads reordered
+  template <typename Visit>
+  void for_each_half_neighbour(std::size_t i, Visit visit) const;
+  void rebuild_count(int tid);
+  void rebuild_fill(int tid);
+  void reinject_bead(std::uint32_t i);
+  void wall_candidates(std::size_t i, bool keep_history);
+  [[noreturn]] void fail_bad_bead(std::uint32_t index) const;
+  std::vector<double> configuration_signature() const;  // checked when a state is restored
+};
+
+}  // namespace siloflow::dem

@@ -1,0 +1,7 @@
+# The run protocol (fill, settle, open, discharge, measure) shared by every front end.
+add_library(siloflow_protocol
+  discharge_spec.cc
+  discharge.cc
+)
+target_link_libraries(siloflow_protocol PUBLIC siloflow_measure)
+siloflow_warnings(siloflow_protocol)

@@ -1,0 +1,110 @@
+#include "wire/spec_convert.h"
+
+#include <utility>
+
+namespace siloflow::wire {
+
+protocol::DischargeSpec to_discharge_spec(const v1::JobSpec& j) {
+  protocol::DischargeSpec s;
+  auto& m = s.simulation.material;
+  auto& g = s.simulation.silo;
+  auto& n = s.simulation.numerics;
+#define SILOFLOW_TAKE(field, target) \
+  if (j.has_##field()) target = j.field()
+  SILOFLOW_TAKE(width_cm, g.width_cm);
+  SILOFLOW_TAKE(orifice_radius_cm, g.orifice_radius_cm);
+  SILOFLOW_TAKE(hopper_angle_deg, g.hopper_angle_deg);
+  SILOFLOW_TAKE(gap_over_d, g.gap_over_d);
+  SILOFLOW_TAKE(plate_friction, m.plate_friction);
+  SILOFLOW_TAKE(diameter_cm, m.diameter_cm);
+  SILOFLOW_TAKE(density_g_cm3, m.density_g_cm3);
+  SILOFLOW_TAKE(normal_stiffness_g_s2, m.normal_stiffness_g_s2);
+  SILOFLOW_TAKE(restitution, m.restitution);
+  SILOFLOW_TAKE(friction, m.friction);
+  SILOFLOW_TAKE(tangential_stiffness_ratio, m.tangential_stiffness_ratio);
+  SILOFLOW_TAKE(damping_ratio, m.damping_ratio);
+  SILOFLOW_TAKE(bead_count, s.fill.bead_count);
+  SILOFLOW_TAKE(fill_height_cm, s.fill.fill_height_cm);
+  SILOFLOW_TAKE(reinject, n.reinject);
+  SILOFLOW_TAKE(time_step_s, n.time_step_s);
+  SILOFLOW_TAKE(skin_over_d, n.skin_over_d);
+  SILOFLOW_TAKE(max_overlap_over_d, n.max_overlap_over_d);
+  SILOFLOW_TAKE(removal_depth_over_d, n.removal_depth_over_d);
+  SILOFLOW_TAKE(settle_energy_per_bead_erg, s.settle.kinetic_energy_per_bead_erg);
+  SILOFLOW_TAKE(settle_max_time_s, s.settle.max_time_s);
+  SILOFLOW_TAKE(max_discharge_time_s, s.limits.max_time_s);
+  SILOFLOW_TAKE(clog_time_s, s.limits.clog_time_s);
+  SILOFLOW_TAKE(beads_per_block, s.flow.beads_per_block);
+  SILOFLOW_TAKE(skip_blocks, s.flow.skip_blocks);
+  SILOFLOW_TAKE(blocks, s.flow.blocks);
+  SILOFLOW_TAKE(profile_bins, s.profiles.velocity_bins);
+  SILOFLOW_TAKE(frame_interval_s, s.profiles.frame_interval_s);
+#undef SILOFLOW_TAKE
+  if (j.has_seed()) s.simulation.seed = s.fill.seed = j.seed();
+  return s;
+}
+
+v1::JobSpec to_job_spec(const protocol::DischargeSpec& s, int threads) {
+  v1::JobSpec j;
+  const auto& m = s.simulation.material;
+  const auto& g = s.simulation.silo;
+  const auto& n = s.simulation.numerics;
+  j.set_width_cm(g.width_cm);
+  j.set_orifice_radius_cm(g.orifice_radius_cm);
+  j.set_hopper_angle_deg(g.hopper_angle_deg);
+  j.set_gap_over_d(g.gap_over_d);
+  j.set_plate_friction(m.plate_friction);
+  j.set_diameter_cm(m.diameter_cm);
+  j.set_density_g_cm3(m.density_g_cm3);
+  j.set_normal_stiffness_g_s2(m.normal_stiffness_g_s2);
+  j.set_restitution(m.restitution);
+  j.set_friction(m.friction);
+  j.set_tangential_stiffness_ratio(m.tangential_stiffness_ratio);
+  j.set_damping_ratio(m.damping_ratio);
+  j.set_bead_count(s.fill.bead_count);
+  j.set_fill_height_cm(s.fill.fill_height_cm);
+  j.set_seed(s.simulation.seed);
+  j.set_reinject(n.reinject);
+  if (n.time_step_s > 0.0) j.set_time_step_s(n.time_step_s);
+  j.set_skin_over_d(n.skin_over_d);
+  j.set_max_overlap_over_d(n.max_overlap_over_d);
+  j.set_removal_depth_over_d(n.removal_depth_over_d);
+  j.set_settle_energy_per_bead_erg(s.settle.kinetic_energy_per_bead_erg);
+  j.set_settle_max_time_s(s.settle.max_time_s);
+  j.set_max_discharge_time_s(s.limits.max_time_s);
+  j.set_clog_time_s(s.limits.clog_time_s);
+  j.set_beads_per_block(s.flow.beads_per_block);
+  j.set_skip_blocks(s.flow.skip_blocks);
+  j.set_blocks(s.flow.blocks);
+  j.set_profile_bins(s.profiles.velocity_bins);
+  j.set_frame_interval_s(s.profiles.frame_interval_s);
+  if (threads > 0) j.set_threads(threads);  // else the worker's own --threads
+  return j;
+}
+
+namespace {
+
+constexpr std::pair<v1::JobState, const char*> kStateNames[] = {
+    {v1::JOB_STATE_QUEUED, "queued"},   {v1::JOB_STATE_LEASED, "leased"},
+    {v1::JOB_STATE_RUNNING, "running"}, {v1::JOB_STATE_SUCCEEDED, "succeeded"},
+    {v1::JOB_STATE_FAILED, "failed"},   {v1::JOB_STATE_CANCELLED, "cancelled"},
+    {v1::JOB_STATE_CLOGGED, "clogged"},
+};
+
+}  // namespace
+
+const char* job_state_name(v1::JobState state) {
+  for (const auto& [s, name] : kStateNames) {
+    if (s == state) return name;
+  }
+  return "";
+}
+
+v1::JobState job_state_from_name(const std::string& name) {
+  for (const auto& [s, n] : kStateNames) {
+    if (name == n) return s;
+  }
+  return v1::JOB_STATE_UNSPECIFIED;
+}
+
+}  // namespace siloflow::wire
