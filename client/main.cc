@@ -1,22 +1,30 @@
 // siloflow: the command line. `siloflow run` simulates one discharge in this process.
+#include <pwd.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <thread>
 
 #include "client/analysis_commands.h"
+#include "client/json_output.h"
 #include "client/progress_display.h"
 #include "client/query_commands.h"
 #include "client/remote.h"
+#include "client/report_text.h"
 #include "client/run_options.h"
+#include "client/run_source.h"
 #include "client/sweep_command.h"
 #include "client/units.h"
-#include "wire/spec_convert.h"
 #include "core/dem/simulation.h"
 #include "core/protocol/discharge.h"
-#include "wire/run_record.h"
+#include "storage/run_store.h"
+#include "wire/job_key.h"
 #include "wire/run_report.h"
+#include "wire/spec_convert.h"
 
 namespace {
 
@@ -26,6 +34,13 @@ struct StoreChoice {
   std::string db;  // empty: the per-user default
   bool store = true;
 };
+
+// The owner of an embedded run: the user running it.
+std::string current_user() {
+  if (const char* u = std::getenv("USER"); u && *u) return u;
+  if (const passwd* pw = getpwuid(geteuid()); pw && pw->pw_name) return pw->pw_name;
+  return "unknown";
+}
 
 int run_command(const siloflow::cli::RunOptions& options, int threads, bool json, bool quiet,
                 const StoreChoice& where) {
@@ -51,19 +66,19 @@ int run_command(const siloflow::cli::RunOptions& options, int threads, bool json
     return 1;
   }
   progress.finish();
-  auto summary = wire::run_report_json(spec, result);
+  v1::RunResult run;
+  *run.mutable_report() = wire::to_run_report(spec, result);
   if (store) {
-    const auto id = store->insert(wire::run_record_from_report(summary, wire::current_user()));
-    summary["run_id"] = id;
-    summary["store"] = store->path();
+    const auto id = store->insert(run.report(), wire::job_key(spec), current_user());
+    *run.mutable_summary() = store->get(id)->summary();
     if (!quiet)
       std::fprintf(stderr, "stored as run %lld in %s\n", static_cast<long long>(id),
                    store->path().c_str());
   }
   if (json) {
-    std::cout << summary.dump(2) << "\n";
+    std::cout << cli::message_json(run).dump(2) << "\n";
   } else {
-    std::cout << wire::run_report_text(spec, result);
+    std::cout << cli::run_report_text(run.report());
   }
   return result.end == protocol::DischargeEnd::kMeasured ? 0 : 1;
 }
@@ -135,10 +150,13 @@ int main(int argc, char** argv) {
   bool watch_json = false;
   CLI::App* watch =
       app.add_subcommand("watch", "Follow a job (progress, blocks, result) or a whole sweep");
-  watch->add_option("JOB", watch_job, "A job's id, or a sweep's (s...)")->required();
+  std::string watch_sweep;
+  auto* watch_job_option = watch->add_option("JOB", watch_job, "The job's id");
+  watch->add_option("--sweep", watch_sweep, "Follow a whole sweep (its id, as sweep printed it)")
+      ->excludes(watch_job_option);
   server.add_to(*watch);
   watch->add_flag("--json", watch_json, "One JSON event per line")->group("Output");
-  watch->footer("Example: siloflow watch 17     siloflow watch s82b2d65788e3");
+  watch->footer("Example: siloflow watch 17     siloflow watch --sweep s82b2d65788e3");
 
   std::string jobs_state;
   bool jobs_mine = false, jobs_json = false;
@@ -221,19 +239,15 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   const std::string command = app.get_subcommands().front()->get_name();
-  // Queries go to the server when one is configured, unless --local or --db says otherwise.
-  const bool remote_query = server.configured() && !query.local && query.db.empty();
   try {
     if (run->parsed()) return run_command(run_options, threads, json, quiet, where);
+    // Queries go to the server when one is configured, unless --local or --db says otherwise.
     if (runs->parsed()) {
-      if (!remote_query) return siloflow::cli::runs_command(query);
-      siloflow::cli::Remote remote(server);
-      return siloflow::cli::remote_runs_command(remote, query);
+      return siloflow::cli::runs_command(*siloflow::cli::open_run_source(query, server), query);
     }
     if (show->parsed()) {
-      if (!remote_query) return siloflow::cli::show_command(run_id, query);
-      siloflow::cli::Remote remote(server);
-      return siloflow::cli::remote_show_command(remote, run_id, query.json);
+      return siloflow::cli::show_command(*siloflow::cli::open_run_source(query, server), run_id,
+                                         query.json);
     }
     if (submit->parsed()) {
       siloflow::v1::SubmitRequest req;
@@ -265,14 +279,15 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (exporter->parsed()) {
-      return siloflow::cli::export_command(siloflow::cli::fetch_whole_runs(query, server),
+      return siloflow::cli::export_command(*siloflow::cli::open_run_source(query, server), query,
                                            export_options);
     }
     if (fitter->parsed()) {
-      return siloflow::cli::fit_command(siloflow::cli::fetch_whole_runs(query, server), fit_json);
+      return siloflow::cli::fit_command(*siloflow::cli::open_run_source(query, server), query,
+                                        fit_json);
     }
     if (plotter->parsed()) {
-      return siloflow::cli::plot_command(siloflow::cli::fetch_whole_runs(query, server),
+      return siloflow::cli::plot_command(*siloflow::cli::open_run_source(query, server), query,
                                          plot_options);
     }
     if (sweep->parsed()) {
@@ -281,6 +296,10 @@ int main(int argc, char** argv) {
     }
     if (watch->parsed()) {
       siloflow::cli::Remote remote(server);
+      if (!watch_sweep.empty()) {
+        return siloflow::cli::watch_sweep_command(remote, watch_sweep, watch_json);
+      }
+      if (watch_job.empty()) throw siloflow::cli::UsageError("give a JOB id, or --sweep SWEEP_ID");
       return siloflow::cli::watch_command(remote, watch_job, watch_json);
     }
     if (jobs->parsed()) {
@@ -294,6 +313,9 @@ int main(int argc, char** argv) {
   } catch (const siloflow::cli::UsageError& e) {
     std::fprintf(stderr, "siloflow %s: %s\n", command.c_str(), e.what());
     return kExitUsage;
+  } catch (const siloflow::cli::CommandError& e) {
+    std::fprintf(stderr, "siloflow %s: %s\n", command.c_str(), e.what());
+    return e.exit_code;
   } catch (const siloflow::storage::StoreError& e) {
     std::fprintf(stderr, "siloflow %s: %s\n", command.c_str(), e.what());
     return 1;

@@ -1,6 +1,5 @@
 #include "client/remote.h"
 
-#include <google/protobuf/util/json_util.h>
 #include <grpcpp/grpcpp.h>
 #include <unistd.h>
 
@@ -15,28 +14,19 @@
 #include <random>
 #include <thread>
 
+#include "client/json_output.h"
 #include "client/units.h"
+#include "storage/job_state.h"
+#include "storage/run_store.h"
 #include "wire/channel_credentials.h"
 #include "wire/spec_convert.h"
 
 namespace siloflow::cli {
 namespace {
 
-std::string to_json(const google::protobuf::Message& m) {
-  std::string out;
-  google::protobuf::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  (void)google::protobuf::util::MessageToJsonString(m, &out, options);
-  return out;
-}
-
 const char* state_word(v1::JobState s) {
-  const char* name = wire::job_state_name(s);
+  const char* name = storage::job_state_name(s);
   return *name ? name : "unknown";
-}
-
-bool terminal(v1::JobState s) {
-  return s >= v1::JOB_STATE_SUCCEEDED;
 }
 
 // Every job the request selects, page after page; the first failed call's status.
@@ -147,17 +137,22 @@ void Remote::authorize(grpc::ClientContext& ctx) const {
   ctx.AddMetadata("authorization", "Bearer " + token_);
 }
 
-int Remote::report(const char* command, const grpc::Status& s) const {
+CommandError Remote::error(const grpc::Status& s) const {
   if (s.error_code() == grpc::StatusCode::UNAVAILABLE ||
       s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
-    std::fprintf(stderr,
-                 "siloflow %s: cannot reach siloflowd at %s (%s); start one with `siloflowd "
-                 "--listen %s --db runs.sqlite --tokens tokens.txt`\n",
-                 command, address_.c_str(), s.error_message().c_str(), address_.c_str());
-    return 1;
+    return CommandError("cannot reach siloflowd at " + address_ + " (" + s.error_message() +
+                            "); start one with `siloflowd --listen " + address_ +
+                            " --db runs.sqlite --tokens tokens.txt`",
+                        1);
   }
-  std::fprintf(stderr, "siloflow %s: the server refused: %s\n", command, s.error_message().c_str());
-  return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? 2 : 1;
+  return CommandError("the server refused: " + s.error_message(),
+                      s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? 2 : 1);
+}
+
+int Remote::report(const char* command, const grpc::Status& s) const {
+  const CommandError e = error(s);
+  std::fprintf(stderr, "siloflow %s: %s\n", command, e.what());
+  return e.exit_code;
 }
 
 std::string new_request_id() {
@@ -186,43 +181,36 @@ int submit_command(Remote& remote, const v1::SubmitRequest& request, bool json, 
   return watch ? watch_command(remote, job.job_id(), json) : 0;
 }
 
-namespace {
-
 // A sweep's jobs, followed by polling the job list: counts and an overall bar.
-int watch_sweep(Remote& remote, const std::string& sweep_id, bool json) {
+int watch_sweep_command(Remote& remote, const std::string& sweep_id, bool json) {
   const bool terminal_display = !json && isatty(fileno(stdout));
   std::string last_line;
   for (;;) {
     v1::ListJobsRequest req;
     req.set_sweep_id(sweep_id);
     req.set_page_size(1000);
-    std::map<std::string, int> counts;
-    int total = 0, bad = 0;
+    int total = 0, done = 0, bad = 0, running = 0, queued = 0;
     const auto status = for_each_job(remote, req, [&](const v1::Job& j) {
-      ++counts[state_word(j.state())];
       ++total;
-      bad += j.state() > v1::JOB_STATE_SUCCEEDED;
+      done += storage::is_terminal(j.state());
+      bad += storage::is_terminal(j.state()) && j.state() != v1::JOB_STATE_SUCCEEDED;
+      running += storage::is_active(j.state());
+      queued += j.state() == v1::JOB_STATE_QUEUED;
     });
     if (!status.ok()) return remote.report("watch", status);
     if (total == 0) {
       std::fprintf(stderr, "siloflow watch: no jobs in sweep %s\n", sweep_id.c_str());
       return 1;
     }
-    const int done =
-        counts["succeeded"] + counts["failed"] + counts["cancelled"] + counts["clogged"];
-    const int running = counts["running"] + counts["leased"];
     char line[256];
     std::snprintf(line, sizeof line,
                   "sweep %s: %d/%d done (%d failed/cancelled/clogged), %d running, %d queued",
-                  sweep_id.c_str(), done, total, bad, running, counts["queued"]);
+                  sweep_id.c_str(), done, total, bad, running, queued);
     if (line != last_line) {
       if (json) {
-        std::cout << nlohmann::json{{"sweep_id", sweep_id},
-                                    {"jobs", total},
-                                    {"done", done},
-                                    {"running", running},
-                                    {"queued", counts["queued"]},
-                                    {"failed_cancelled_clogged", bad}}
+        std::cout << nlohmann::json{{"sweep_id", sweep_id}, {"jobs", total},
+                                    {"done", done},         {"running", running},
+                                    {"queued", queued},     {"failed_cancelled_clogged", bad}}
                          .dump()
                   << "\n";
       } else if (terminal_display) {
@@ -243,10 +231,7 @@ int watch_sweep(Remote& remote, const std::string& sweep_id, bool json) {
   }
 }
 
-}  // namespace
-
 int watch_command(Remote& remote, const std::string& job_id, bool json) {
-  if (!job_id.empty() && job_id[0] == 's') return watch_sweep(remote, job_id, json);
   // Reattach after a broken stream (server restart, network): the server sends the current state
   // first, so nothing is missed but transient progress.
   const bool terminal_display = !json && isatty(fileno(stdout));
@@ -262,7 +247,7 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
       attempt = 0;
       if (e.has_state()) last = e.state().state();
       if (json) {
-        std::cout << to_json(e) << "\n" << std::flush;
+        std::cout << message_json(e).dump() << "\n" << std::flush;
         continue;
       }
       if (terminal_display) std::printf("\r\033[K");
@@ -301,15 +286,16 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
               static_cast<long long>(p.crossings()), p.frames(), p.phi(mid), p.vz_cm_s(mid));
         }
       } else if (e.has_result()) {
-        const auto& r = e.result();
+        const auto& r = e.result().summary();
         std::printf("result: run %lld, %s, Q = %.0f +- %.0f beads/s over %d blocks\n",
                     static_cast<long long>(r.run_id()), r.state().c_str(),
-                    r.flow_rate_mean_beads_per_s(), r.flow_rate_std_beads_per_s(), r.blocks_size());
+                    r.flow_rate_mean_beads_per_s(), r.flow_rate_std_beads_per_s(),
+                    r.blocks_measured());
       }
       std::fflush(stdout);
     }
     const auto status = reader->Finish();
-    if (status.ok() || terminal(last)) {
+    if (status.ok() || storage::is_terminal(last)) {
       return last == v1::JOB_STATE_SUCCEEDED ? 0 : 1;
     }
     if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= 30) {
@@ -322,7 +308,7 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
 int jobs_command(Remote& remote, const std::string& state, bool mine, bool json) {
   v1::ListJobsRequest req;
   if (!state.empty()) {
-    const v1::JobState s = wire::job_state_from_name(state);
+    const v1::JobState s = storage::job_state_from_name(state);
     if (s == v1::JOB_STATE_UNSPECIFIED) {
       throw UsageError("--state: '" + state +
                        "' is not a job state (queued, leased, running, succeeded, failed, "
@@ -330,10 +316,8 @@ int jobs_command(Remote& remote, const std::string& state, bool mine, bool json)
     }
     req.set_state(s);
   }
-  if (mine) {
-    const char* user = std::getenv("USER");
-    req.set_owner(user ? user : "");
-  }
+  // The server knows whose token this is; $USER may be a shared account's.
+  req.set_mine(mine);
   nlohmann::json out = nlohmann::json::array();
   const auto status = for_each_job(remote, req, [&](const v1::Job& j) {
     if (json) {
@@ -351,7 +335,7 @@ int jobs_command(Remote& remote, const std::string& state, bool mine, bool json)
     }
     // A job that has checkpointed says how far it could resume from.
     char saved[48] = "";
-    if (j.checkpoint_step() > 0 && j.state() < v1::JOB_STATE_SUCCEEDED) {
+    if (j.checkpoint_step() > 0 && !storage::is_terminal(j.state())) {
       std::snprintf(saved, sizeof saved, "  [checkpoint at t = %.3f s]", j.checkpoint_sim_time_s());
     }
     std::printf("%6s %-10s %-10s R = %.3g cm  beta = %g deg  %s%s\n", j.job_id().c_str(),
@@ -379,85 +363,6 @@ int cancel_command(Remote& remote, const std::vector<std::string>& ids) {
     std::printf("job %s %s\n", id.c_str(), state_word(job.state()));
   }
   return rc;
-}
-
-v1::QueryRunsRequest query_request(const storage::RunQuery& q) {
-  v1::QueryRunsRequest req;
-  auto range = [](v1::Range* out, const std::optional<storage::Range>& r) {
-    if (!r) return;
-    out->set_lo(r->lo);
-    out->set_hi(r->hi);
-  };
-  if (q.beta_deg) range(req.mutable_hopper_angle_deg(), q.beta_deg);
-  if (q.orifice_radius_cm) range(req.mutable_orifice_radius_cm(), q.orifice_radius_cm);
-  if (q.gap_over_d) range(req.mutable_gap_over_d(), q.gap_over_d);
-  if (q.wall_friction) range(req.mutable_plate_friction(), q.wall_friction);
-  if (q.state) req.set_state(*q.state);
-  if (q.owner) req.set_owner(*q.owner);
-  return req;
-}
-
-int remote_runs_command(Remote& remote, const QueryOptions& o) {
-  const auto q = o.resolve();
-  v1::QueryRunsRequest req = query_request(q);
-  std::vector<storage::RunRecord> runs;
-  for (;;) {
-    grpc::ClientContext ctx;
-    remote.authorize(ctx);
-    v1::QueryRunsResponse resp;
-    const auto status = remote.stub().QueryRuns(&ctx, req, &resp);
-    if (!status.ok()) return remote.report("runs", status);
-    for (const auto& r : resp.runs()) {
-      storage::RunRecord rec;
-      rec.id = r.run_id();
-      rec.job_key = r.job_key();
-      rec.owner = r.owner();
-      rec.state = r.state();
-      rec.created_at = r.created_at();
-      rec.beta_deg = r.hopper_angle_deg();
-      rec.orifice_radius_cm = r.orifice_radius_cm();
-      rec.gap_over_d = r.gap_over_d();
-      rec.wall_friction = r.plate_friction();
-      if (r.has_flow_rate_mean_beads_per_s())
-        rec.flow_rate_beads_per_s = r.flow_rate_mean_beads_per_s();
-      if (r.has_flow_rate_std_beads_per_s())
-        rec.flow_rate_std_beads_per_s = r.flow_rate_std_beads_per_s();
-      if (r.has_a()) rec.a = r.a();
-      if (r.has_b()) rec.b = r.b();
-      if (r.has_phi_c()) rec.phi_c = r.phi_c();
-      if (r.has_v_c_cm_s()) rec.v_c_cm_s = r.v_c_cm_s();
-      runs.push_back(rec);
-    }
-    if (resp.next_page_token().empty()) break;
-    req.set_page_token(resp.next_page_token());
-  }
-  print_runs(runs, o);
-  return 0;
-}
-
-int remote_show_command(Remote& remote, std::int64_t run_id, bool json) {
-  grpc::ClientContext ctx;
-  remote.authorize(ctx);
-  v1::RunRef ref;
-  ref.set_run_id(run_id);
-  v1::RunResult r;
-  const auto status = remote.stub().GetRun(&ctx, ref, &r);
-  if (!status.ok()) return remote.report("show", status);
-  auto report = nlohmann::ordered_json::parse(r.report_json());
-  report["id"] = r.run_id();
-  report["job_key"] = r.job_key();
-  report["state"] = r.state();
-  if (json) {
-    std::cout << report.dump(2) << "\n";
-  } else {
-    std::printf("run %lld (%s): Q = %.1f +- %.1f beads/s over %d blocks\n",
-                static_cast<long long>(r.run_id()), r.state().c_str(),
-                r.flow_rate_mean_beads_per_s(), r.flow_rate_std_beads_per_s(), r.blocks_size());
-    for (auto it = report["parameters"].begin(); it != report["parameters"].end(); ++it) {
-      std::printf("  %-28s %s\n", it.key().c_str(), it.value().dump().c_str());
-    }
-  }
-  return 0;
 }
 
 }  // namespace siloflow::cli

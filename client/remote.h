@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "client/query_commands.h"
+#include "client/units.h"
 #include "siloflow/v1/siloflow.grpc.pb.h"
 
 namespace siloflow::cli {
@@ -39,6 +39,8 @@ class Remote {
   // Prints one line a person can act on for a failed call; returns the exit status (2 for a
   // refused request, 1 otherwise).
   int report(const char* command, const grpc::Status& status) const;
+  // The same as an exception, for commands that throw.
+  CommandError error(const grpc::Status& status) const;
 
  private:
   std::string address_, token_;
@@ -47,12 +49,10 @@ class Remote {
 
 int submit_command(Remote& remote, const v1::SubmitRequest& request, bool json, bool watch);
 int watch_command(Remote& remote, const std::string& job_id, bool json);
+// A sweep's jobs (those whose sweep_id it is): counts by state and a bar, until all have ended.
+int watch_sweep_command(Remote& remote, const std::string& sweep_id, bool json);
 int jobs_command(Remote& remote, const std::string& state, bool mine, bool json);
 int cancel_command(Remote& remote, const std::vector<std::string>& job_ids);
-// The server's form of the store's query (the same filters, the same ranges).
-v1::QueryRunsRequest query_request(const storage::RunQuery& query);
-int remote_runs_command(Remote& remote, const QueryOptions& options);
-int remote_show_command(Remote& remote, std::int64_t run_id, bool json);
 
 std::string new_request_id();
 

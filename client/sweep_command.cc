@@ -39,8 +39,9 @@ void SweepOptions::add_to(CLI::App& c) {
   c.add_flag("--watch", watch, "Follow the jobs until the last has ended")->group("Output");
 }
 
-std::vector<double> parse_axis(const std::string& text, const char* option,
-                               double (*to_value)(const std::string&, const char*)) {
+std::vector<double> parse_axis(
+    const std::string& text, const char* option,
+    const std::function<double(const std::string&, const char*)>& to_value) {
   if (text.empty()) return {};
   const auto colon = split(text, ':');
   if (colon.size() == 3) {
@@ -80,10 +81,15 @@ std::vector<double> parse_axis(const std::string& text, const char* option,
 int sweep_command(Remote& remote, const RunOptions& base, const SweepOptions& o, int priority) {
   v1::SweepRequest req;
   req.set_request_id(new_request_id());
-  *req.mutable_base() = wire::to_job_spec(base.resolve(), 0);
+  const auto base_spec = base.resolve();
+  *req.mutable_base() = wire::to_job_spec(base_spec, 0);
+  // A length in d is in the swept runs' own bead diameters.
+  const double d = base_spec.simulation.material.diameter_cm;
+  auto radius = [d](const std::string& t, const char* opt) { return parse_radius_cm(t, opt, d); };
+  auto gap = [d](const std::string& t, const char* opt) { return parse_gap_over_d(t, opt, d); };
   for (double v : parse_axis(o.beta, "--beta", parse_beta_deg)) req.add_hopper_angle_deg(v);
-  for (double v : parse_axis(o.radius, "--radius", parse_radius_cm)) req.add_orifice_radius_cm(v);
-  for (double v : parse_axis(o.gap, "--gap", parse_gap_over_d)) req.add_gap_over_d(v);
+  for (double v : parse_axis(o.radius, "--radius", radius)) req.add_orifice_radius_cm(v);
+  for (double v : parse_axis(o.gap, "--gap", gap)) req.add_gap_over_d(v);
   for (double v : parse_axis(o.wall_friction, "--wall-friction", parse_friction))
     req.add_plate_friction(v);
   if (o.seeds > 1) {
@@ -120,7 +126,7 @@ int sweep_command(Remote& remote, const RunOptions& base, const SweepOptions& o,
                 sweep.job_ids(0).c_str(), sweep.job_ids(sweep.job_ids_size() - 1).c_str());
   }
   if (!o.watch) return 0;
-  return watch_command(remote, sweep.sweep_id(), o.json);
+  return watch_sweep_command(remote, sweep.sweep_id(), o.json);
 }
 
 }  // namespace siloflow::cli

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,8 +22,9 @@ struct SweepOptions {
 
 // Values of one axis: "a,b,c" or "start:stop:step" (inclusive), each with the option's units.
 // Throws UsageError for an empty, inverted or malformed range. `to_value` parses one number.
-std::vector<double> parse_axis(const std::string& text, const char* option,
-                               double (*to_value)(const std::string&, const char*));
+std::vector<double> parse_axis(
+    const std::string& text, const char* option,
+    const std::function<double(const std::string&, const char*)>& to_value);
 
 int sweep_command(Remote& remote, const RunOptions& base, const SweepOptions& sweep, int priority);
 

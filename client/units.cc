@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "client/units_table.h"
+
 namespace siloflow::cli {
 namespace {
 
@@ -56,31 +58,26 @@ Length parse_length(std::string_view text, std::string_view option) {
   constexpr std::string_view expected =
       "a length such as 1cm, 10mm, 0.01m or 1.10d (bead diameters)";
   const Split s = split_number(text, option, expected);
-  if (s.unit == "d") return {s.number, true};
-  static constexpr std::pair<std::string_view, double> units[] = {
-      {"", 1.0}, {"cm", 1.0}, {"mm", 0.1}, {"m", 100.0}, {"um", 1e-4}};
-  return {scaled(text, option, expected, units), false};
+  if (s.unit == units_table::kLengthInDiameters) return {s.number, true};
+  return {scaled(text, option, expected, units_table::kLengthCm), false};
 }
 
 double parse_time_s(std::string_view text, std::string_view option) {
-  static constexpr std::pair<std::string_view, double> units[] = {
-      {"", 1.0}, {"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}};
-  return scaled(text, option, "a time such as 0.5s, 20ms or 2us", units);
+  return scaled(text, option, "a time such as 0.5s, 20ms or 2us", units_table::kTimeS);
 }
 
 double parse_angle_deg(std::string_view text, std::string_view option) {
-  static constexpr std::pair<std::string_view, double> units[] = {{"", 1.0}, {"deg", 1.0}};
-  return scaled(text, option, "an angle in degrees such as 30 or 30deg", units);
+  return scaled(text, option, "an angle in degrees such as 30 or 30deg", units_table::kAngleDeg);
 }
 
 double parse_beta_deg(const std::string& text, const char* option) {
   return parse_angle_deg(text, option);
 }
-double parse_radius_cm(const std::string& text, const char* option) {
-  return parse_length(text, option).cm(kQueryDiameterCm);
+double parse_radius_cm(const std::string& text, const char* option, double diameter_cm) {
+  return parse_length(text, option).cm(diameter_cm);
 }
-double parse_gap_over_d(const std::string& text, const char* option) {
-  return parse_length(text, option).diameters(kQueryDiameterCm);
+double parse_gap_over_d(const std::string& text, const char* option, double diameter_cm) {
+  return parse_length(text, option).diameters(diameter_cm);
 }
 double parse_friction(const std::string& text, const char* option) {
   return parse_number(text, option);

@@ -14,6 +14,15 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A command that could not be done (a server's refusal, an unreachable server): printed as one
+// line after the command's name, with its exit status.
+class CommandError : public std::runtime_error {
+ public:
+  CommandError(const std::string& message, int exit_code)
+      : std::runtime_error(message), exit_code(exit_code) {}
+  int exit_code;
+};
+
 // A length in cm, or in bead diameters when written with the suffix `d`.
 struct Length {
   double value;
@@ -28,12 +37,12 @@ Length parse_length(std::string_view text, std::string_view option);     // cm, 
 double parse_time_s(std::string_view text, std::string_view option);     // s, ms, us
 double parse_angle_deg(std::string_view text, std::string_view option);  // deg
 
-// The four axes of the run store, as filters and sweeps take them. A length in d converts with
-// the paper's bead (0.1 cm): filters and sweeps name runs, not beads.
-inline constexpr double kQueryDiameterCm = 0.1;
+// The four axes of the run store, as filters and sweeps take them. A radius in d is in diameters
+// of the bead given (a sweep: its base run's; a filter: its --diameter, the paper's by default).
+inline constexpr double kPaperDiameterCm = 0.1;
 double parse_beta_deg(const std::string& text, const char* option);
-double parse_radius_cm(const std::string& text, const char* option);
-double parse_gap_over_d(const std::string& text, const char* option);
+double parse_radius_cm(const std::string& text, const char* option, double diameter_cm);
+double parse_gap_over_d(const std::string& text, const char* option, double diameter_cm);
 double parse_friction(const std::string& text, const char* option);
 
 }  // namespace siloflow::cli

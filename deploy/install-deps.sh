@@ -10,7 +10,7 @@ PACKAGES=(
   libsqlite3-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   gnuplot-nox openssl
-  python3 python3-grpcio python3-protobuf python3-pandas
+  python3 python3-grpcio python3-protobuf python3-pandas python3-ase
 )
 
 missing=()

@@ -6,12 +6,11 @@
 #include <cmath>
 #include <deque>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <random>
 
+#include "wire/cross_run_analysis.h"
+#include "wire/job_key.h"
 #include "wire/spec_convert.h"
-#include "core/measure/cross_run_fit.h"
-#include "wire/run_record.h"
 
 namespace siloflow::server {
 namespace {
@@ -51,59 +50,6 @@ grpc::Status check_spec(const v1::JobSpec& spec, const ServiceConfig& config) {
                             std::to_string(config.max_bead_seconds));
   }
   return grpc::Status::OK;
-}
-
-v1::FitValue fit_value(const nlohmann::json& v) {
-  v1::FitValue f;
-  f.set_value(v.at("value").get<double>());
-  f.set_error(v.at("error").get<double>());
-  return f;
-}
-
-v1::RunResult run_result(const storage::RunRecord& r) {
-  v1::RunResult out;
-  out.set_run_id(r.id);
-  out.set_job_key(r.job_key);
-  out.set_state(r.state);
-  out.set_flow_rate_mean_beads_per_s(r.flow_rate_beads_per_s.value_or(0.0));
-  out.set_flow_rate_std_beads_per_s(r.flow_rate_std_beads_per_s.value_or(0.0));
-  for (const auto& b : r.blocks) {
-    auto* block = out.add_blocks();
-    block->set_index(b.index);
-    block->set_t_start_s(b.t_start_s);
-    block->set_t_end_s(b.t_end_s);
-    block->set_rate_beads_per_s(b.rate_beads_per_s);
-  }
-  const auto report = nlohmann::json::parse(r.result_json, nullptr, false);
-  if (!report.is_discarded() && report.contains("fit")) {
-    const auto& fit = report["fit"];
-    if (!fit["a"].is_null()) *out.mutable_a() = fit_value(fit["a"]);
-    if (!fit["b"].is_null()) *out.mutable_b() = fit_value(fit["b"]);
-    if (!fit["phi_c"].is_null()) *out.mutable_phi_c() = fit_value(fit["phi_c"]);
-    if (!fit["v_c"].is_null()) *out.mutable_v_c_cm_s() = fit_value(fit["v_c"]);
-    if (report.contains("flow_rate")) {
-      out.set_flow_rate_mass_g_per_s(report["flow_rate"].value("mass_g_per_s", 0.0));
-    }
-  }
-  out.set_report_json(r.result_json);
-  return out;
-}
-
-storage::RunQuery run_query(const v1::QueryRunsRequest& q) {
-  storage::RunQuery out;
-  auto range = [](bool has, const v1::Range& r) -> std::optional<storage::Range> {
-    if (!has) return std::nullopt;
-    return storage::Range{r.lo(), r.hi()};
-  };
-  out.beta_deg = range(q.has_hopper_angle_deg(), q.hopper_angle_deg());
-  out.orifice_radius_cm = range(q.has_orifice_radius_cm(), q.orifice_radius_cm());
-  out.gap_over_d = range(q.has_gap_over_d(), q.gap_over_d());
-  out.wall_friction = range(q.has_plate_friction(), q.plate_friction());
-  if (q.has_state()) out.state = q.state();
-  if (q.has_owner()) out.owner = q.owner();
-  out.after_id = parse_id(q.page_token()).value_or(0);
-  out.limit = q.page_size() > 0 ? std::min(q.page_size(), 1000) : 1000;
-  return out;
 }
 
 }  // namespace
@@ -213,7 +159,7 @@ v1::Job SiloflowState::to_proto(const storage::JobRow& row) {
   j.set_job_id(std::to_string(row.id));
   j.set_job_key(row.job_key);
   j.set_owner(row.owner);
-  j.set_state(wire::job_state_from_name(row.state));
+  j.set_state(row.state);
   j.set_priority(row.priority);
   j.mutable_spec()->ParseFromString(row.spec);
   j.set_created_at(row.created_at);
@@ -232,13 +178,14 @@ void SiloflowState::publish(std::int64_t job_id, v1::JobEvent event) {
   event.set_sequence(++sequence_[job_id]);
   const auto it = watchers_.find(job_id);
   if (it == watchers_.end()) return;
-  const bool last = event.has_result() || (event.has_state() && event.state().state() >= 5);
+  const bool last =
+      event.has_result() || (event.has_state() && storage::is_terminal(event.state().state()));
   for (auto* w : it->second) w->push(event, last);
 }
 
 void SiloflowState::publish_state(const storage::JobRow& row) {
-  spdlog::info("job {} {} (owner {}, key {}{}{})", row.id, row.state, row.owner, row.job_key,
-               row.message.empty() ? "" : ": ", row.message);
+  spdlog::info("job {} {} (owner {}, key {}{}{})", row.id, storage::job_state_name(row.state),
+               row.owner, row.job_key, row.message.empty() ? "" : ": ", row.message);
   v1::JobEvent e;
   *e.mutable_state() = to_proto(row);
   if (row.terminal() && row.run_id > 0) {
@@ -252,7 +199,7 @@ void SiloflowState::publish_state(const storage::JobRow& row) {
     }
     if (const auto run = store_.get(row.run_id)) {
       v1::JobEvent result;
-      *result.mutable_result() = run_result(*run);
+      *result.mutable_result() = *run;
       publish(row.id, result);
       return;
     }
@@ -405,7 +352,7 @@ grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext
   }
   s_.executor().post([this, req, resp, reactor, who, specs] {
     const std::string sweep_id =
-        "s" + storage::fingerprint(who.user + "|" + req->request_id()).substr(0, 12);
+        "s" + wire::fingerprint(who.user + "|" + req->request_id()).substr(0, 12);
     std::vector<storage::NewJob> jobs;
     for (std::size_t i = 0; i < specs.size(); ++i) {
       storage::NewJob job;
@@ -454,7 +401,7 @@ grpc::ServerWriteReactor<v1::JobEvent>* ClientService::Watch(grpc::CallbackServe
     if (job->terminal() && job->run_id > 0) {
       if (const auto run = s_.store().get(job->run_id)) {
         v1::JobEvent r;
-        *r.mutable_result() = run_result(*run);
+        *r.mutable_result() = *run;
         r.set_job_id(std::to_string(*id));
         w->push(r, true);
       }
@@ -488,11 +435,11 @@ grpc::ServerUnaryReactor* ClientService::List(grpc::CallbackServerContext* ctx,
                                               const v1::ListJobsRequest* req,
                                               v1::ListJobsResponse* resp) {
   SILOFLOW_AUTHORIZE(false);
-  (void)who;
-  s_.executor().post([this, req, resp, reactor] {
+  s_.executor().post([this, req, resp, reactor, who] {
     storage::JobFilter f;
-    if (req->has_state()) f.state = wire::job_state_name(req->state());
+    if (req->has_state()) f.state = req->state();
     if (req->has_owner()) f.owner = req->owner();
+    if (req->mine()) f.owner = who.user;
     if (!req->sweep_id().empty()) f.sweep_id = req->sweep_id();
     f.after_id = parse_id(req->page_token()).value_or(0);
     f.limit = req->page_size() > 0 ? std::min(req->page_size(), 1000) : 100;
@@ -540,31 +487,19 @@ grpc::ServerUnaryReactor* ClientService::QueryRuns(grpc::CallbackServerContext* 
   SILOFLOW_AUTHORIZE(false);
   (void)who;
   s_.executor().post([this, req, resp, reactor] {
-    const auto q = run_query(*req);
-    const auto runs = s_.store().query(q);
-    for (const auto& r : runs) {
-      auto* o = resp->add_runs();
-      o->set_run_id(r.id);
-      o->set_job_key(r.job_key);
-      o->set_owner(r.owner);
-      o->set_state(r.state);
-      o->set_hopper_angle_deg(r.beta_deg);
-      o->set_orifice_radius_cm(r.orifice_radius_cm);
-      o->set_gap_over_d(r.gap_over_d);
-      o->set_plate_friction(r.wall_friction);
-      if (r.flow_rate_beads_per_s) o->set_flow_rate_mean_beads_per_s(*r.flow_rate_beads_per_s);
-      if (r.flow_rate_std_beads_per_s) {
-        o->set_flow_rate_std_beads_per_s(*r.flow_rate_std_beads_per_s);
-      }
-      if (r.a) o->set_a(*r.a);
-      if (r.b) o->set_b(*r.b);
-      if (r.phi_c) o->set_phi_c(*r.phi_c);
-      if (r.v_c_cm_s) o->set_v_c_cm_s(*r.v_c_cm_s);
-      o->set_created_at(r.created_at);
+    std::vector<v1::RunSummary> runs;
+    try {
+      runs = s_.store().query(*req);
+    } catch (const storage::StoreError& e) {
+      reactor->Finish(invalid(e.what()));
+      return;
     }
-    if (static_cast<int>(runs.size()) == q.limit) {
-      resp->set_next_page_token(std::to_string(runs.back().id));
+    const int limit = req->page_size() > 0 ? std::min(req->page_size(), storage::kMaxPageSize)
+                                           : storage::kMaxPageSize;
+    if (static_cast<int>(runs.size()) == limit) {
+      resp->set_next_page_token(std::to_string(runs.back().run_id()));
     }
+    for (auto& r : runs) *resp->add_runs() = std::move(r);
     reactor->Finish(grpc::Status::OK);
   });
   return reactor;
@@ -581,7 +516,7 @@ grpc::ServerUnaryReactor* ClientService::GetRun(grpc::CallbackServerContext* ctx
           grpc::Status(grpc::StatusCode::NOT_FOUND, "no run " + std::to_string(req->run_id())));
       return;
     }
-    *resp = run_result(*run);
+    *resp = std::move(*run);
     reactor->Finish(grpc::Status::OK);
   });
   return reactor;
@@ -592,50 +527,11 @@ grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
   SILOFLOW_AUTHORIZE(false);
   (void)who;
   s_.executor().post([this, req, resp, reactor] {
-    // Groups of runs sharing (β, ε, μ_w), rounded against float noise.
-    std::map<std::tuple<double, double, double>, std::vector<storage::RunRecord>> groups;
-    auto key = [](double v) { return std::round(v * 1e6) / 1e6; };
-    for (const auto& r : s_.store().query(run_query(req->selection()))) {
-      if (!r.flow_rate_beads_per_s || !r.a || !r.b || !r.phi_c || !r.v_c_cm_s) continue;
-      groups[{key(r.beta_deg), key(r.gap_over_d), key(r.wall_friction)}].push_back(r);
-    }
-    for (const auto& [k, runs] : groups) {
-      auto* g = resp->add_groups();
-      g->set_hopper_angle_deg(std::get<0>(k));
-      g->set_gap_over_d(std::get<1>(k));
-      g->set_plate_friction(std::get<2>(k));
-      std::vector<measure::RunSummary> summaries;
-      for (const auto& r : runs) {
-        g->add_run_ids(r.id);
-        g->add_measured_beads_per_s(*r.flow_rate_beads_per_s);
-        summaries.push_back(
-            {r.orifice_radius_cm, *r.flow_rate_beads_per_s, *r.phi_c, *r.v_c_cm_s, *r.a, *r.b});
-      }
-      try {
-        const double d =
-            nlohmann::json::parse(runs.front().parameters_json).value("diameter_cm", 0.1);
-        const auto fit = measure::fit_across_runs(summaries, d);
-        // A fit the data could not make stays absent (has_…() false), never a zero.
-        auto set = [g](v1::FitValue* (v1::FitGroup::*field)(),
-                       const std::optional<measure::FitValue>& v) {
-          if (!v) return;
-          v1::FitValue* out = (g->*field)();
-          out->set_value(v->value);
-          out->set_error(v->error);
-        };
-        set(&v1::FitGroup::mutable_gamma, fit.gamma);
-        set(&v1::FitGroup::mutable_phi_inf, fit.phi_inf);
-        set(&v1::FitGroup::mutable_alpha1, fit.alpha1);
-        set(&v1::FitGroup::mutable_alpha2_cm, fit.alpha2_cm);
-        set(&v1::FitGroup::mutable_beverloo_c, fit.beverloo_c);
-        set(&v1::FitGroup::mutable_beverloo_k, fit.beverloo_k);
-        for (double p : fit.predicted_beads_per_s) g->add_predicted_beads_per_s(p);
-        g->set_pearson_r(fit.pearson_r);
-        for (const auto& e : fit.errors)
-          g->set_error(g->error().empty() ? e : g->error() + "; " + e);
-      } catch (const std::exception& e) {
-        g->set_error(e.what());
-      }
+    try {
+      *resp = wire::fit_runs(s_.store().query_all(req->selection()));
+    } catch (const storage::StoreError& e) {
+      reactor->Finish(invalid(e.what()));
+      return;
     }
     reactor->Finish(grpc::Status::OK);
   });
@@ -661,7 +557,8 @@ grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext
       const auto& lease = req->executing(i);
       if (!q.renew(lease.lease_id(), s_.now_ms(), lease_ms)) {
         const auto job = q.by_lease(lease.lease_id());
-        if (!job || job->state != "cancelled") *resp->add_cancel() = lease;  // lost: stop it
+        if (!job || job->state != v1::JOB_STATE_CANCELLED)
+          *resp->add_cancel() = lease;  // lost: stop it
       }
     }
     for (const auto& job : q.cancelled_leases(req->worker_id())) {
@@ -712,7 +609,7 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
     const auto job = q.by_lease(c.lease().lease_id());
     if (!job || job->terminal()) return;  // a lost or cancelled lease: ignore its uploads
     if (c.has_progress()) {
-      if (job->state == "leased") {
+      if (job->state == v1::JOB_STATE_LEASED) {
         q.mark_running(c.lease().lease_id());
         s_.publish_state(*q.get(job->id));
       }
@@ -730,23 +627,14 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
     } else if (c.has_checkpoint()) {
       const auto& cp = c.checkpoint();
       q.save_checkpoint(c.lease().lease_id(), {cp.state(), cp.step(), cp.sim_time_s()});
-    } else if (c.has_report_json()) {
-      try {
-        const auto report = nlohmann::ordered_json::parse(c.report_json());
-        const auto record = wire::run_record_from_report(report, job->owner);
-        const std::string state = record.state == "clogged"     ? "clogged"
-                                  : record.state == "cancelled" ? "cancelled"
-                                                                : "succeeded";
-        if (q.finish(c.lease().lease_id(), state, &record, record.state)) {
-          s_.publish_state(*q.get(job->id));
-        }
-      } catch (const std::exception& e) {
-        q.finish(c.lease().lease_id(), "failed", nullptr,
-                 std::string("the worker's report could not be read: ") + e.what());
+    } else if (c.has_report()) {
+      const std::string& ended_by = c.report().discharge().ended_by();
+      if (q.finish(c.lease().lease_id(), storage::job_state_of_run(ended_by), &c.report(),
+                   ended_by)) {
         s_.publish_state(*q.get(job->id));
       }
     } else if (c.has_failure()) {
-      if (q.finish(c.lease().lease_id(), "failed", nullptr, c.failure())) {
+      if (q.finish(c.lease().lease_id(), v1::JOB_STATE_FAILED, nullptr, c.failure())) {
         s_.publish_state(*q.get(job->id));
       }
     }

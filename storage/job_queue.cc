@@ -15,7 +15,7 @@ JobRow read_job(const Statement& s) {
   j.id = s.integer(0);
   j.job_key = s.text(1);
   j.owner = s.text(2);
-  j.state = s.text(3);
+  j.state = job_state_from_name(s.text(3));
   j.priority = static_cast<int>(s.integer(4));
   j.spec = s.text(5);
   j.sweep_id = s.text(6);
@@ -36,7 +36,7 @@ JobRow read_job(const Statement& s) {
 }  // namespace
 
 bool JobRow::terminal() const {
-  return state == "succeeded" || state == "failed" || state == "cancelled" || state == "clogged";
+  return is_terminal(state);
 }
 
 std::optional<JobRow> JobQueue::find(const std::string& where, const std::string& arg) {
@@ -72,12 +72,17 @@ SubmitOutcome JobQueue::submit_within(const NewJob& n) {
     if (s.step()) return {*get(s.integer(0)), SubmitOutcome::How::kRetried};
   }
   if (!n.skip_cache) {
-    if (auto twin = find("job_key = ?1 AND state IN ('queued', 'leased', 'running') ORDER BY id",
-                         n.job_key)) {
+    if (auto twin =
+            find("job_key = ?1 AND state IN " +
+                     sql_list({v1::JOB_STATE_QUEUED, v1::JOB_STATE_LEASED, v1::JOB_STATE_RUNNING}) +
+                     " ORDER BY id",
+                 n.job_key)) {
       record(twin->id);
       return {*twin, SubmitOutcome::How::kAttached};
     }
-    if (auto done = find("job_key = ?1 AND state = 'succeeded' ORDER BY id DESC", n.job_key)) {
+    if (auto done = find(
+            "job_key = ?1 AND state = " + sql_name(v1::JOB_STATE_SUCCEEDED) + " ORDER BY id DESC",
+            n.job_key)) {
       record(done->id);
       return {*done, SubmitOutcome::How::kCached};
     }
@@ -85,7 +90,8 @@ SubmitOutcome JobQueue::submit_within(const NewJob& n) {
   const std::string now = utc_now();
   Statement s(db_.handle(),
               "INSERT INTO jobs (job_key, owner, state, priority, spec, sweep_id, created_at, "
-              "updated_at) VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?6)");
+              "updated_at) VALUES (?1, ?2, " +
+                  sql_name(v1::JOB_STATE_QUEUED) + ", ?3, ?4, ?5, ?6, ?6)");
   s.bind(1, n.job_key).bind(2, n.owner).bind(3, std::int64_t{n.priority});
   s.bind(4, n.spec).bind(5, n.sweep_id).bind(6, now).run();
   const std::int64_t id = db_.last_insert_id();
@@ -113,14 +119,16 @@ std::optional<JobRow> JobQueue::lease_next(const std::string& worker_id,
                                            std::int64_t lease_ms) {
   Transaction t(db_);
   Statement pick(db_.handle(),
-                 "SELECT j.id FROM jobs j WHERE j.state = 'queued' ORDER BY j.priority DESC, "
-                 "(SELECT COUNT(*) FROM jobs r WHERE r.owner = j.owner AND r.state IN "
-                 "('leased', 'running')) ASC, j.id ASC LIMIT 1");
+                 "SELECT j.id FROM jobs j WHERE j.state = " + sql_name(v1::JOB_STATE_QUEUED) +
+                     " ORDER BY j.priority DESC, "
+                     "(SELECT COUNT(*) FROM jobs r WHERE r.owner = j.owner AND r.state IN " +
+                     sql_list(kActiveStates) + ") ASC, j.id ASC LIMIT 1");
   if (!pick.step()) return std::nullopt;
   const std::int64_t id = pick.integer(0);
   Statement s(db_.handle(),
-              "UPDATE jobs SET state = 'leased', lease_id = ?1, worker_id = ?2, "
-              "lease_expires_ms = ?3, attempts = attempts + 1, updated_at = ?4 WHERE id = ?5");
+              "UPDATE jobs SET state = " + sql_name(v1::JOB_STATE_LEASED) +
+                  ", lease_id = ?1, worker_id = ?2, "
+                  "lease_expires_ms = ?3, attempts = attempts + 1, updated_at = ?4 WHERE id = ?5");
   s.bind(1, lease_id).bind(2, worker_id).bind(3, now_ms + lease_ms).bind(4, utc_now()).bind(5, id);
   s.run();
   t.commit();
@@ -129,16 +137,17 @@ std::optional<JobRow> JobQueue::lease_next(const std::string& worker_id,
 
 bool JobQueue::renew(const std::string& lease_id, std::int64_t now_ms, std::int64_t lease_ms) {
   Statement s(db_.handle(),
-              "UPDATE jobs SET lease_expires_ms = ?1 WHERE lease_id = ?2 AND state IN "
-              "('leased', 'running')");
+              "UPDATE jobs SET lease_expires_ms = ?1 WHERE lease_id = ?2 AND state IN " +
+                  sql_list(kActiveStates));
   s.bind(1, now_ms + lease_ms).bind(2, lease_id).run();
   return sqlite3_changes(db_.handle()) > 0;
 }
 
 void JobQueue::mark_running(const std::string& lease_id) {
-  Statement s(db_.handle(),
-              "UPDATE jobs SET state = 'running', updated_at = ?1 WHERE lease_id = ?2 AND "
-              "state = 'leased'");
+  Statement s(db_.handle(), "UPDATE jobs SET state = " + sql_name(v1::JOB_STATE_RUNNING) +
+                                ", updated_at = ?1 WHERE lease_id = ?2 AND "
+                                "state = " +
+                                sql_name(v1::JOB_STATE_LEASED));
   s.bind(1, utc_now()).bind(2, lease_id).run();
 }
 
@@ -146,40 +155,54 @@ std::vector<JobRow> JobQueue::expire(std::int64_t now_ms, int max_attempts) {
   Transaction t(db_);
   std::vector<JobRow> expired;
   {
-    Statement s(db_.handle(), std::string("SELECT ") + kJobColumns +
-                                  " FROM jobs WHERE state IN ('leased', 'running') AND "
+    Statement s(db_.handle(), std::string("SELECT ") + kJobColumns + " FROM jobs WHERE state IN " +
+                                  sql_list(kActiveStates) +
+                                  " AND "
                                   "lease_expires_ms < ?1");
     s.bind(1, now_ms);
     while (s.step()) expired.push_back(read_job(s));
   }
   for (auto& j : expired) {
     const bool give_up = j.attempts >= max_attempts;
-    j.state = give_up ? "failed" : "queued";
+    j.state = give_up ? v1::JOB_STATE_FAILED : v1::JOB_STATE_QUEUED;
     j.message = give_up ? "its worker was lost " + std::to_string(j.attempts) +
                               " times (lease expired); giving up"
                         : "lease expired on worker " + j.worker_id + "; requeued";
     // A job given up drops its checkpoint; a requeued one keeps it, to resume from.
     Statement u(db_.handle(),
                 "UPDATE jobs SET state = ?1, message = ?2, lease_id = '', worker_id = '', "
-                "checkpoint = CASE WHEN ?1 = 'failed' THEN NULL ELSE checkpoint END, "
-                "updated_at = ?3 WHERE id = ?4");
-    u.bind(1, j.state).bind(2, j.message).bind(3, utc_now()).bind(4, j.id).run();
+                "checkpoint = CASE WHEN ?1 = " +
+                    sql_name(v1::JOB_STATE_FAILED) +
+                    " THEN NULL ELSE checkpoint END, "
+                    "updated_at = ?3 WHERE id = ?4");
+    u.bind(1, std::string(job_state_name(j.state)))
+        .bind(2, j.message)
+        .bind(3, utc_now())
+        .bind(4, j.id)
+        .run();
   }
   t.commit();
   return expired;
 }
 
-bool JobQueue::finish(const std::string& lease_id, const std::string& state, const RunRecord* run,
+bool JobQueue::finish(const std::string& lease_id, JobState state, const v1::RunReport* report,
                       const std::string& message) {
+  if (!is_terminal(state))
+    throw StoreError("a job cannot finish as " + std::string(job_state_name(state)));
   Transaction t(db_);
-  const auto job = find("lease_id = ?1 AND state IN ('leased', 'running')", lease_id);
+  const auto job = find("lease_id = ?1 AND state IN " + sql_list(kActiveStates), lease_id);
   if (!job) return false;
   std::int64_t run_id = 0;
-  if (run) run_id = store_.insert_within(*run);
+  if (report) run_id = store_.insert_within(*report, job->job_key, job->owner);
   Statement s(db_.handle(),
               "UPDATE jobs SET state = ?1, run_id = NULLIF(?2, 0), message = ?3, lease_id = '', "
               "checkpoint = NULL, updated_at = ?4 WHERE id = ?5");
-  s.bind(1, state).bind(2, run_id).bind(3, message).bind(4, utc_now()).bind(5, job->id).run();
+  s.bind(1, std::string(job_state_name(state)))
+      .bind(2, run_id)
+      .bind(3, message)
+      .bind(4, utc_now())
+      .bind(5, job->id)
+      .run();
   t.commit();
   return true;
 }
@@ -190,9 +213,9 @@ std::optional<JobRow> JobQueue::cancel(std::int64_t job_id) {
   if (!job) return std::nullopt;
   if (!job->terminal()) {
     // The lease stays until the worker has been told (cancelled_leases), then it is cleared.
-    Statement s(db_.handle(),
-                "UPDATE jobs SET state = 'cancelled', message = 'cancelled', checkpoint = NULL, "
-                "updated_at = ?1 WHERE id = ?2");
+    Statement s(db_.handle(), "UPDATE jobs SET state = " + sql_name(v1::JOB_STATE_CANCELLED) +
+                                  ", message = 'cancelled', checkpoint = NULL, "
+                                  "updated_at = ?1 WHERE id = ?2");
     s.bind(1, utc_now()).bind(2, job_id).run();
   }
   t.commit();
@@ -203,7 +226,8 @@ bool JobQueue::save_checkpoint(const std::string& lease_id, const JobCheckpoint&
   if (lease_id.empty()) return false;
   Statement s(db_.handle(),
               "UPDATE jobs SET checkpoint = ?1, checkpoint_step = ?2, checkpoint_sim_time_s = ?3, "
-              "checkpoint_at = ?4 WHERE lease_id = ?5 AND state IN ('leased', 'running')");
+              "checkpoint_at = ?4 WHERE lease_id = ?5 AND state IN " +
+                  sql_list(kActiveStates));
   s.bind_blob(1, c.state).bind(2, c.step).bind(3, c.sim_time_s).bind(4, utc_now());
   s.bind(5, lease_id).run();
   return sqlite3_changes(db_.handle()) > 0;
@@ -226,7 +250,7 @@ std::vector<JobRow> JobQueue::list(const JobFilter& f) {
     args.push_back(*v);
     sql += std::string(" AND ") + column + " = ?" + std::to_string(args.size() + 1);
   };
-  add("state", f.state);
+  add("state", f.state ? std::optional<std::string>(job_state_name(*f.state)) : std::nullopt);
   add("owner", f.owner);
   add("sweep_id", f.sweep_id);
   sql += " ORDER BY id LIMIT ?" + std::to_string(args.size() + 2);
@@ -241,7 +265,8 @@ std::vector<JobRow> JobQueue::list(const JobFilter& f) {
 
 std::vector<JobRow> JobQueue::cancelled_leases(const std::string& worker_id) {
   Statement s(db_.handle(), std::string("SELECT ") + kJobColumns +
-                                " FROM jobs WHERE state = 'cancelled' AND worker_id = ?1 AND "
+                                " FROM jobs WHERE state = " + sql_name(v1::JOB_STATE_CANCELLED) +
+                                " AND worker_id = ?1 AND "
                                 "lease_id != ''");
   s.bind(1, worker_id);
   std::vector<JobRow> out;
@@ -255,7 +280,8 @@ void JobQueue::clear_lease(std::int64_t job_id) {
 }
 
 int JobQueue::queued_count(const std::string& owner) {
-  Statement s(db_.handle(), "SELECT COUNT(*) FROM jobs WHERE owner = ?1 AND state = 'queued'");
+  Statement s(db_.handle(), "SELECT COUNT(*) FROM jobs WHERE owner = ?1 AND state = " +
+                                sql_name(v1::JOB_STATE_QUEUED));
   s.bind(1, owner);
   s.step();
   return static_cast<int>(s.integer(0));

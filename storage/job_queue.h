@@ -1,5 +1,5 @@
-// The durable job queue in the run store's file. States: queued → leased → running → succeeded |
-// failed | cancelled | clogged. Every change is one transaction, so a crash at any instant leaves
+// The durable job queue in the run store's file. Its states and their transitions are in
+// storage/job_state.h. Every change is one transaction, so a crash at any instant leaves
 // each job in one state and loses no finished run. The spec is opaque bytes here (the service
 // keeps a serialized siloflow.v1.JobSpec).
 #pragma once
@@ -9,13 +9,15 @@
 #include <string>
 #include <vector>
 
+#include "storage/job_state.h"
 #include "storage/run_store.h"
 
 namespace siloflow::storage {
 
 struct JobRow {
   std::int64_t id = 0;
-  std::string job_key, owner, state;
+  std::string job_key, owner;
+  JobState state = v1::JOB_STATE_UNSPECIFIED;
   int priority = 0;
   std::string spec;
   std::string sweep_id, created_at, updated_at;
@@ -53,7 +55,8 @@ struct SubmitOutcome {
 };
 
 struct JobFilter {
-  std::optional<std::string> state, owner, sweep_id;
+  std::optional<JobState> state;
+  std::optional<std::string> owner, sweep_id;
   std::int64_t after_id = 0;
   int limit = 100;
 };
@@ -77,9 +80,10 @@ class JobQueue {
   void mark_running(const std::string& lease_id);
   // Leases past their time: back to the queue, or failed after max_attempts leases.
   std::vector<JobRow> expire(std::int64_t now_ms, int max_attempts);
-  // The run and the job's end in one transaction. False (and nothing written) if the lease is no
-  // longer the job's.
-  bool finish(const std::string& lease_id, const std::string& state, const RunRecord* run,
+  // The run (its report, stored under the job's key and owner) and the job's end in one
+  // transaction. False (and nothing written) if the lease is no longer the job's.
+  // `state` must be terminal.
+  bool finish(const std::string& lease_id, JobState state, const v1::RunReport* report,
               const std::string& message);
   std::optional<JobRow> cancel(std::int64_t job_id);
   // Kept only while the lease is the job's and the job runs; false (nothing written) otherwise.

@@ -1,5 +1,8 @@
 #include "storage/run_store.h"
 
+#include "storage/run_columns.h"
+#include "storage/run_row.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -92,6 +95,16 @@ ALTER TABLE jobs ADD COLUMN checkpoint_step INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE jobs ADD COLUMN checkpoint_sim_time_s REAL NOT NULL DEFAULT 0;
 ALTER TABLE jobs ADD COLUMN checkpoint_at TEXT NOT NULL DEFAULT '';
 )sql",
+    // 4: one name per quantity (the columns are RunSummary's fields, storage/run_columns.h), and
+    // the report as a siloflow.v1.RunReport message. RunStore::move_reports_into_messages
+    // converts each stored JSON report and drops the JSON columns.
+    R"sql(
+ALTER TABLE runs RENAME COLUMN id TO run_id;
+ALTER TABLE runs RENAME COLUMN beta_deg TO hopper_angle_deg;
+ALTER TABLE runs RENAME COLUMN wall_friction TO plate_friction;
+ALTER TABLE runs RENAME COLUMN flow_rate_beads_per_s TO flow_rate_mean_beads_per_s;
+ALTER TABLE runs ADD COLUMN report BLOB NOT NULL DEFAULT x'';
+)sql",
 };
 
 }  // namespace
@@ -111,35 +124,31 @@ double tolerance(double v) {
   return 1e-9 + 1e-6 * std::fabs(v);
 }
 
-constexpr const char* kRunColumns =
-    "id, job_key, created_at, owner, state, beta_deg, orifice_radius_cm, gap_over_d, "
-    "wall_friction, width_cm, bead_count, seed, engine_version, flow_rate_beads_per_s, "
-    "flow_rate_std_beads_per_s, a, b, phi_c, v_c_cm_s, parameters_json, result_json";
+v1::RunSummary read_row(const Statement& s) {
+  v1::RunSummary row;
+  const auto& columns = run_columns();
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    read_column(s, static_cast<int>(i), &row, columns[i]);
+  }
+  return row;
+}
 
-RunRecord read_run(const Statement& s) {
-  RunRecord r;
-  r.id = s.integer(0);
-  r.job_key = s.text(1);
-  r.created_at = s.text(2);
-  r.owner = s.text(3);
-  r.state = s.text(4);
-  r.beta_deg = s.real(5);
-  r.orifice_radius_cm = s.real(6);
-  r.gap_over_d = s.real(7);
-  r.wall_friction = s.real(8);
-  r.width_cm = s.real(9);
-  r.bead_count = s.integer(10);
-  r.seed = static_cast<std::uint64_t>(s.integer(11));
-  r.engine_version = s.text(12);
-  r.flow_rate_beads_per_s = s.optional_real(13);
-  r.flow_rate_std_beads_per_s = s.optional_real(14);
-  r.a = s.optional_real(15);
-  r.b = s.optional_real(16);
-  r.phi_c = s.optional_real(17);
-  r.v_c_cm_s = s.optional_real(18);
-  r.parameters_json = s.text(19);
-  r.result_json = s.text(20);
-  return r;
+// UPDATE runs SET every column but run_id, and the report, for one run.
+void rewrite_row(Database& db, const v1::RunSummary& row, const v1::RunReport& report) {
+  std::string sql = "UPDATE runs SET ";
+  const auto& columns = run_columns();
+  for (std::size_t i = 1; i < columns.size(); ++i) {
+    sql += columns[i]->name() + " = ?" + std::to_string(i) + ", ";
+  }
+  const int report_index = static_cast<int>(columns.size());
+  sql += "report = ?" + std::to_string(report_index) + " WHERE run_id = ?" +
+         std::to_string(report_index + 1);
+  Statement s(db.handle(), sql);
+  for (std::size_t i = 1; i < columns.size(); ++i) {
+    bind_column(s, static_cast<int>(i), row, columns[i]);
+  }
+  s.bind_blob(report_index, report.SerializeAsString()).bind(report_index + 1, row.run_id());
+  s.run();
 }
 
 }  // namespace
@@ -162,110 +171,157 @@ void RunStore::migrate() {
                      ", newer than this siloflow understands (" + std::to_string(kSchemaVersion) +
                      "); upgrade siloflow");
   }
-  for (int v = have; v < kSchemaVersion; ++v) db_.exec(kMigrations[v]);
+  for (int v = have; v < kSchemaVersion; ++v) {
+    db_.exec(kMigrations[v]);
+    if (v + 1 == 4) move_reports_into_messages();
+  }
+  ensure_run_columns(db_);
   db_.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   t.commit();
 }
 
-std::int64_t RunStore::insert(RunRecord r) {
+void RunStore::move_reports_into_messages() {
+  ensure_run_columns(db_);
+  std::vector<std::pair<v1::RunSummary, std::string>> legacy;
+  {
+    Statement s(db_.handle(), "SELECT " + run_column_list() + ", result_json FROM runs");
+    const int json_column = static_cast<int>(run_columns().size());
+    while (s.step()) legacy.emplace_back(read_row(s), s.text(json_column));
+  }
+  for (auto& [old_row, json] : legacy) {
+    v1::RunReport report;
+    v1::RunSummary row = old_row;
+    try {
+      report = report_from_legacy_json(json);
+      row = summary_of(report);
+      row.set_run_id(old_row.run_id());
+      row.set_job_key(old_row.job_key());
+      row.set_created_at(old_row.created_at());
+      row.set_owner(old_row.owner());
+    } catch (const StoreError&) {
+      // A report that cannot be read keeps its row as it was: the run stays listed and queried.
+    }
+    rewrite_row(db_, row, report);
+  }
+  db_.exec("ALTER TABLE runs DROP COLUMN parameters_json");
+  db_.exec("ALTER TABLE runs DROP COLUMN result_json");
+}
+
+std::int64_t RunStore::insert(const v1::RunReport& report, const std::string& job_key,
+                              const std::string& owner) {
   Transaction t(db_);
-  const std::int64_t id = insert_within(std::move(r));
+  const std::int64_t id = insert_within(report, job_key, owner);
   t.commit();
   return id;
 }
 
-std::int64_t RunStore::insert_within(RunRecord r) {
-  if (r.created_at.empty()) r.created_at = utc_now();
-  Statement s(db_.handle(),
-              "INSERT INTO runs (job_key, created_at, owner, state, beta_deg, orifice_radius_cm, "
-              "gap_over_d, wall_friction, width_cm, bead_count, seed, engine_version, "
-              "flow_rate_beads_per_s, flow_rate_std_beads_per_s, a, b, phi_c, v_c_cm_s, "
-              "parameters_json, result_json) VALUES "
-              "(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, "
-              "?19, ?20)");
-  s.bind(1, r.job_key).bind(2, r.created_at).bind(3, r.owner).bind(4, r.state);
-  s.bind(5, r.beta_deg).bind(6, r.orifice_radius_cm).bind(7, r.gap_over_d).bind(8, r.wall_friction);
-  s.bind(9, r.width_cm).bind(10, r.bead_count).bind(11, static_cast<std::int64_t>(r.seed));
-  s.bind(12, r.engine_version).bind(13, r.flow_rate_beads_per_s);
-  s.bind(14, r.flow_rate_std_beads_per_s).bind(15, r.a).bind(16, r.b).bind(17, r.phi_c);
-  s.bind(18, r.v_c_cm_s).bind(19, r.parameters_json).bind(20, r.result_json);
+std::int64_t RunStore::insert_within(const v1::RunReport& report, const std::string& job_key,
+                                     const std::string& owner) {
+  v1::RunSummary row = summary_of(report);
+  row.set_job_key(job_key);
+  row.set_owner(owner);
+  row.set_created_at(utc_now());
+  const auto& columns = run_columns();
+  std::string names, places;
+  for (std::size_t i = 1; i < columns.size(); ++i) {
+    names += columns[i]->name() + ", ";
+    places += "?" + std::to_string(i) + ", ";
+  }
+  const int report_index = static_cast<int>(columns.size());
+  Statement s(db_.handle(), "INSERT INTO runs (" + names + "report) VALUES (" + places + "?" +
+                                std::to_string(report_index) + ")");
+  for (std::size_t i = 1; i < columns.size(); ++i) {
+    bind_column(s, static_cast<int>(i), row, columns[i]);
+  }
+  s.bind_blob(report_index, report.SerializeAsString());
   s.run();
   const std::int64_t id = db_.last_insert_id();
   Statement blocks(db_.handle(),
                    "INSERT INTO flow_blocks (run_id, block, t_start_s, t_end_s, rate_beads_per_s) "
                    "VALUES (?1, ?2, ?3, ?4, ?5)");
-  for (const auto& b : r.blocks) {
+  for (const auto& b : report.flow_rate().blocks()) {
     blocks.reset();
-    blocks.bind(1, id).bind(2, std::int64_t{b.index}).bind(3, b.t_start_s).bind(4, b.t_end_s);
-    blocks.bind(5, b.rate_beads_per_s).run();
+    blocks.bind(1, id).bind(2, std::int64_t{b.index()}).bind(3, b.t_start_s());
+    blocks.bind(4, b.t_end_s()).bind(5, b.rate_beads_per_s()).run();
   }
   Statement bins(db_.handle(),
                  "INSERT INTO profile_bins (run_id, bin, x_over_r, x_cm, phi, vz_cm_s, vx_cm_s, "
                  "count) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
-  for (std::size_t k = 0; k < r.profile.size(); ++k) {
-    const auto& p = r.profile[k];
+  const auto& p = report.profiles();
+  for (int k = 0; k < p.x_over_r_size(); ++k) {
     bins.reset();
-    bins.bind(1, id).bind(2, static_cast<std::int64_t>(k)).bind(3, p.x_over_r).bind(4, p.x_cm);
-    bins.bind(5, p.phi).bind(6, p.vz_cm_s).bind(7, p.vx_cm_s).bind(8, std::int64_t{p.count}).run();
+    bins.bind(1, id).bind(2, std::int64_t{k}).bind(3, p.x_over_r(k));
+    bins.bind(4, k < p.x_cm_size() ? p.x_cm(k) : 0.0).bind(5, p.phi(k)).bind(6, p.vz_cm_s(k));
+    bins.bind(7, p.vx_cm_s(k)).bind(8, std::int64_t{p.counts(k)}).run();
   }
   return id;
 }
 
-std::vector<RunRecord> RunStore::query(const RunQuery& q) {
-  std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs WHERE id > ?1";
+std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q) {
+  std::string sql = "SELECT " + run_column_list() + " FROM runs WHERE run_id > ?1";
   int next = 2;
   std::vector<std::pair<int, double>> reals;
   std::vector<std::pair<int, std::string>> texts;
-  auto range = [&](const char* column, const std::optional<Range>& r) {
-    if (!r) return;
+  auto range = [&](const char* column, bool has, const v1::Range& r) {
+    if (!has) return;
     sql += std::string(" AND ") + column + " BETWEEN ?" + std::to_string(next) + " AND ?" +
            std::to_string(next + 1);
-    reals.push_back({next++, r->lo - tolerance(r->lo)});
-    reals.push_back({next++, r->hi + tolerance(r->hi)});
+    reals.push_back({next++, r.lo() - tolerance(r.lo())});
+    reals.push_back({next++, r.hi() + tolerance(r.hi())});
   };
-  range("beta_deg", q.beta_deg);
-  range("orifice_radius_cm", q.orifice_radius_cm);
-  range("gap_over_d", q.gap_over_d);
-  range("wall_friction", q.wall_friction);
-  auto equals = [&](const char* column, const std::optional<std::string>& v) {
-    if (!v) return;
+  range("hopper_angle_deg", q.has_hopper_angle_deg(), q.hopper_angle_deg());
+  range("orifice_radius_cm", q.has_orifice_radius_cm(), q.orifice_radius_cm());
+  range("gap_over_d", q.has_gap_over_d(), q.gap_over_d());
+  range("plate_friction", q.has_plate_friction(), q.plate_friction());
+  auto equals = [&](const char* column, bool has, const std::string& v) {
+    if (!has) return;
     sql += std::string(" AND ") + column + " = ?" + std::to_string(next);
-    texts.push_back({next++, *v});
+    texts.push_back({next++, v});
   };
-  equals("state", q.state);
-  equals("owner", q.owner);
-  sql += " ORDER BY id LIMIT ?" + std::to_string(next);
+  equals("state", q.has_state(), q.state());
+  equals("owner", q.has_owner(), q.owner());
+  sql += " ORDER BY run_id LIMIT ?" + std::to_string(next);
+  std::int64_t after = 0;
+  if (!q.page_token().empty()) {
+    try {
+      after = std::stoll(q.page_token());
+    } catch (const std::exception&) {
+      throw StoreError("page_token '" + q.page_token() + "' is not one this store gave");
+    }
+  }
   Statement s(db_.handle(), sql);
-  s.bind(1, q.after_id);
+  s.bind(1, after);
   for (const auto& [i, v] : reals) s.bind(i, v);
   for (const auto& [i, v] : texts) s.bind(i, v);
-  s.bind(next, std::int64_t{q.limit});
-  std::vector<RunRecord> out;
-  while (s.step()) out.push_back(read_run(s));
+  const int limit = q.page_size() > 0 ? std::min(q.page_size(), kMaxPageSize) : kMaxPageSize;
+  s.bind(next, std::int64_t{limit});
+  std::vector<v1::RunSummary> out;
+  while (s.step()) out.push_back(read_row(s));
   return out;
 }
 
-std::optional<RunRecord> RunStore::get(std::int64_t id) {
-  Statement s(db_.handle(), std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?1");
+std::vector<v1::RunSummary> RunStore::query_all(v1::QueryRunsRequest request) {
+  std::vector<v1::RunSummary> out;
+  request.set_page_size(kMaxPageSize);
+  for (;;) {
+    auto page = query(request);
+    const bool last = static_cast<int>(page.size()) < kMaxPageSize;
+    for (auto& r : page) out.push_back(std::move(r));
+    if (last || out.empty()) return out;
+    request.set_page_token(std::to_string(out.back().run_id()));
+  }
+}
+
+std::optional<v1::RunResult> RunStore::get(std::int64_t id) {
+  Statement s(db_.handle(), "SELECT " + run_column_list() + ", report FROM runs WHERE run_id = ?1");
   s.bind(1, id);
   if (!s.step()) return std::nullopt;
-  RunRecord r = read_run(s);
-  Statement b(db_.handle(),
-              "SELECT block, t_start_s, t_end_s, rate_beads_per_s FROM flow_blocks "
-              "WHERE run_id = ?1 ORDER BY block");
-  b.bind(1, id);
-  while (b.step()) {
-    r.blocks.push_back({static_cast<int>(b.integer(0)), b.real(1), b.real(2), b.real(3)});
+  v1::RunResult out;
+  *out.mutable_summary() = read_row(s);
+  if (!out.mutable_report()->ParseFromString(s.blob(static_cast<int>(run_columns().size())))) {
+    throw StoreError("run " + std::to_string(id) + "'s report cannot be read");
   }
-  Statement p(db_.handle(),
-              "SELECT x_over_r, x_cm, phi, vz_cm_s, vx_cm_s, count FROM profile_bins "
-              "WHERE run_id = ?1 ORDER BY bin");
-  p.bind(1, id);
-  while (p.step()) {
-    r.profile.push_back(
-        {p.real(0), p.real(1), p.real(2), p.real(3), p.real(4), static_cast<int>(p.integer(5))});
-  }
-  return r;
+  return out;
 }
 
 std::string default_store_path() {
@@ -280,17 +336,6 @@ std::string default_store_path() {
   base /= "siloflow";
   std::filesystem::create_directories(base);
   return (base / "runs.sqlite").string();
-}
-
-std::string fingerprint(const std::string& canonical) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : canonical) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
 }
 
 }  // namespace siloflow::storage

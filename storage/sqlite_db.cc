@@ -84,6 +84,9 @@ std::string Statement::blob(int c) const {
                          static_cast<std::size_t>(sqlite3_column_bytes(stmt_, c)))
            : std::string();
 }
+bool Statement::is_null(int c) const {
+  return sqlite3_column_type(stmt_, c) == SQLITE_NULL;
+}
 std::optional<double> Statement::optional_real(int c) const {
   if (sqlite3_column_type(stmt_, c) == SQLITE_NULL) return std::nullopt;
   return real(c);

@@ -39,6 +39,7 @@ class Statement {
   std::string text(int col) const;
   std::string blob(int col) const;
   std::optional<double> optional_real(int col) const;
+  bool is_null(int col) const;
 
  private:
   sqlite3* db_;

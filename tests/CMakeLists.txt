@@ -20,7 +20,8 @@ add_executable(unit_tests
   unit/cli_query_test.cc
 )
 target_link_libraries(unit_tests PRIVATE siloflow_cli_core GTest::gtest_main)
-target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>")
+target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>"
+  SILOFLOW_UNITS_CASES="${CMAKE_CURRENT_SOURCE_DIR}/unit/units_cases.json")
 add_dependencies(unit_tests siloflow)
 siloflow_warnings(unit_tests)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
@@ -67,7 +68,22 @@ find_program(SILOFLOW_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT SILOFLOW_PYTHON)
   find_program(SILOFLOW_PYTHON NAMES python3 REQUIRED)
 endif()
+# The Python client's units parser on the cases the C++ one passes (units_test.cc). It needs the
+# built package, which the sanitizer build does not make.
+if(NOT SILOFLOW_SANITIZE)
+  add_test(NAME python_units
+    COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/unit/units_cases_test.py)
+  set_tests_properties(python_units PROPERTIES LABELS unit TIMEOUT 60
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()
+
 add_test(NAME python_client
   COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/python_client_test.py)
 set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SILOFLOWD=$<TARGET_FILE:siloflowd>;SILOFLOW_WORKER=$<TARGET_FILE:siloflow-worker>")
+
+# Snapshots read back by ASE, an independent reader of LAMMPS dumps (77: ASE not installed).
+add_test(NAME snapshots_read_by_ase
+  COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/snapshot_ase_test.py)
+set_tests_properties(snapshots_read_by_ase PROPERTIES LABELS integration TIMEOUT 300
+  SKIP_RETURN_CODE 77 ENVIRONMENT "SILOFLOW_CLI=$<TARGET_FILE:siloflow>")

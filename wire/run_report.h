@@ -1,21 +1,22 @@
-// What `siloflow run` prints at the end: one JSON object (--json), or a summary a person reads.
+// The core's result of a run as the API's messages: the run report the worker sends, the server
+// stores and every front end reads by field (proto/siloflow/v1/siloflow.proto, RunReport).
 #pragma once
 
-#include <nlohmann/json.hpp>
-#include <string>
-
 #include "core/protocol/discharge.h"
+#include "siloflow/v1/siloflow.pb.h"
 
 namespace siloflow::wire {
 
-// Every parameter of the run, defaults resolved, units in the key names: what identifies the work.
-nlohmann::ordered_json resolved_parameters(const protocol::DischargeSpec& spec);
+// Every parameter of the run, defaults resolved and the time step made explicit: what
+// identifies the work (the job key hashes it) and what reproduces it (to_discharge_spec).
+v1::JobSpec resolved_parameters(const protocol::DischargeSpec& spec);
 
-// Every resolved parameter (units in the key names), how settling and the discharge ended, the
-// flow rate with its blocks, and the run's cost.
-nlohmann::ordered_json run_report_json(const protocol::DischargeSpec& spec,
-                                       const protocol::DischargeResult& result);
+v1::RunReport to_run_report(const protocol::DischargeSpec& spec,
+                            const protocol::DischargeResult& result);
 
-std::string run_report_text(const protocol::DischargeSpec& spec, const protocol::DischargeResult& result);
+// The exit-line profiles, as a run's report keeps them and as a live snapshot streams them.
+v1::ExitProfiles to_exit_profiles(const measure::ExitProfiles& profiles);
+
+v1::FlowRateBlock to_flow_rate_block(const measure::FlowRateBlock& block);
 
 }  // namespace siloflow::wire

@@ -1,7 +1,5 @@
 #include "wire/spec_convert.h"
 
-#include <utility>
-
 namespace siloflow::wire {
 
 protocol::DischargeSpec to_discharge_spec(const v1::JobSpec& j) {
@@ -80,31 +78,6 @@ v1::JobSpec to_job_spec(const protocol::DischargeSpec& s, int threads) {
   j.set_frame_interval_s(s.profiles.frame_interval_s);
   if (threads > 0) j.set_threads(threads);  // else the worker's own --threads
   return j;
-}
-
-namespace {
-
-constexpr std::pair<v1::JobState, const char*> kStateNames[] = {
-    {v1::JOB_STATE_QUEUED, "queued"},   {v1::JOB_STATE_LEASED, "leased"},
-    {v1::JOB_STATE_RUNNING, "running"}, {v1::JOB_STATE_SUCCEEDED, "succeeded"},
-    {v1::JOB_STATE_FAILED, "failed"},   {v1::JOB_STATE_CANCELLED, "cancelled"},
-    {v1::JOB_STATE_CLOGGED, "clogged"},
-};
-
-}  // namespace
-
-const char* job_state_name(v1::JobState state) {
-  for (const auto& [s, name] : kStateNames) {
-    if (s == state) return name;
-  }
-  return "";
-}
-
-v1::JobState job_state_from_name(const std::string& name) {
-  for (const auto& [s, n] : kStateNames) {
-    if (name == n) return s;
-  }
-  return v1::JOB_STATE_UNSPECIFIED;
 }
 
 }  // namespace siloflow::wire

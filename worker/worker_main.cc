@@ -16,13 +16,13 @@
 #include <mutex>
 #include <thread>
 
-#include "wire/channel_credentials.h"
-#include "wire/spec_convert.h"
-#include "siloflow/v1/siloflow.grpc.pb.h"
 #include "core/dem/simulation.h"
 #include "core/dem/state_codec.h"
 #include "core/protocol/discharge.h"
+#include "siloflow/v1/siloflow.grpc.pb.h"
+#include "wire/channel_credentials.h"
 #include "wire/run_report.h"
+#include "wire/spec_convert.h"
 
 namespace {
 
@@ -80,11 +80,7 @@ class JobRunner : public protocol::DischargeObserver {
   }
   void on_block(const measure::FlowRateBlock& b) override {
     v1::ResultChunk c;
-    auto* block = c.mutable_block();
-    block->set_index(b.index);
-    block->set_t_start_s(b.t_start_s);
-    block->set_t_end_s(b.t_end_s);
-    block->set_rate_beads_per_s(b.rate_beads_per_s);
+    *c.mutable_block() = wire::to_flow_rate_block(b);
     send(c);
   }
   void on_profiles(const measure::ExitProfiles& p) override {
@@ -93,16 +89,7 @@ class JobRunner : public protocol::DischargeObserver {
     if (now - last_profile_ < std::chrono::seconds(2)) return;
     last_profile_ = now;
     v1::ResultChunk c;
-    auto* out = c.mutable_profile();
-    for (std::size_t k = 0; k < p.x_over_r.size(); ++k) {
-      out->add_x_over_r(p.x_over_r[k]);
-      out->add_phi(p.phi[k]);
-      out->add_vz_cm_s(p.vz_cm_s[k]);
-      out->add_vx_cm_s(p.vx_cm_s[k]);
-      out->add_counts(p.counts[k]);
-    }
-    out->set_frames(p.frames);
-    out->set_crossings(static_cast<std::int64_t>(p.crossings.size()));
+    *c.mutable_profile() = wire::to_exit_profiles(p);
     send(c);
   }
   bool cancel_requested() override { return cancelled_ || g_stopping; }
@@ -180,7 +167,7 @@ class JobRunner : public protocol::DischargeObserver {
         spdlog::warn("job {}: {}; starting from the beginning", ex_.lease().job_id(), e.what());
         result = protocol::run_discharge(spec, threads, this);
       }
-      last.set_report_json(wire::run_report_json(spec, result).dump());
+      *last.mutable_report() = wire::to_run_report(spec, result);
       spdlog::info("job {}: {} (Q = {:.0f} beads/s)", ex_.lease().job_id(),
                    protocol::to_string(result.end), result.flow.mean_beads_per_s);
     } catch (const std::exception& e) {

@@ -24,8 +24,13 @@ foreach(m ${modules})
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/siloflow/${m})
   list(APPEND copied ${py_out}/siloflow/${m})
 endforeach()
+# The units grammar: the same file the CLI's parser is built from (client/CMakeLists.txt).
+add_custom_command(OUTPUT ${py_out}/siloflow/units.json
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/units/units.json ${py_out}/siloflow/units.json
+  DEPENDS ${PROJECT_SOURCE_DIR}/units/units.json)
+list(APPEND copied ${py_out}/siloflow/units.json)
 add_custom_target(siloflow_python ALL DEPENDS ${stubs} ${copied})
 
 # Debian's python3-grpcio and python3-protobuf serve the system interpreter.
 install(DIRECTORY ${py_out}/siloflow DESTINATION lib/python3/dist-packages
-        FILES_MATCHING PATTERN "*.py")
+        FILES_MATCHING PATTERN "*.py" PATTERN "*.json")

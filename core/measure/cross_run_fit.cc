@@ -8,6 +8,13 @@
 
 namespace siloflow::measure {
 
+double flow_rate_law_beads_per_s(double radius, double gamma, double phi_inf, double a, double b,
+                                 double d) {
+  const double bead_area = std::numbers::pi * d * d / 4.0;
+  return std::sqrt(2.0) * std::beta(0.5, 1.0 + a + b) * std::sqrt(gamma * dem::kGravity_cm_s2) *
+         phi_inf * std::pow(radius, 1.5) / bead_area;
+}
+
 CrossRunFit fit_across_runs(const std::vector<RunSummary>& runs, double d) {
   if (runs.empty()) throw FitError("cross-run fits: no run to fit");
   std::vector<double> r, phi, vc2, q, d_cm;
@@ -68,12 +75,10 @@ CrossRunFit fit_across_runs(const std::vector<RunSummary>& runs, double d) {
 
   for (const auto& run : runs) out.mean_a += run.a / runs.size(), out.mean_b += run.b / runs.size();
   if (!out.gamma || !out.phi_inf) return out;
-  const double beta = std::beta(0.5, 1.0 + out.mean_a + out.mean_b);
-  const double bead_area = std::numbers::pi * d * d / 4.0;
   double mp = 0, mq = 0;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    const double pred = std::sqrt(2.0) * beta * std::sqrt(out.gamma->value * g) *
-                        out.phi_inf->value * std::pow(r[i], 1.5) / bead_area;
+    const double pred = flow_rate_law_beads_per_s(r[i], out.gamma->value, out.phi_inf->value,
+                                                  out.mean_a, out.mean_b, d);
     out.predicted_beads_per_s.push_back(pred);
     out.ratio.push_back(q[i] / pred);
     mp += pred / runs.size(), mq += q[i] / runs.size();

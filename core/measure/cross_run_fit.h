@@ -31,6 +31,11 @@ struct CrossRunFit {
   double pearson_r = 0;                       // measured vs predicted
 };
 
+// The flow-rate law (docs/model.md, Eq. 6) in beads/s: the curve the fits predict, and the one
+// `siloflow plot flow-rate` draws.
+double flow_rate_law_beads_per_s(double orifice_radius_cm, double gamma, double phi_inf, double a,
+                                 double b, double bead_diameter_cm);
+
 // Throws FitError only when no run has what the fits need.
 CrossRunFit fit_across_runs(const std::vector<RunSummary>& runs, double bead_diameter_cm);
 

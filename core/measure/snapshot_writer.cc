@@ -43,9 +43,10 @@ void write_lammps_dump(const std::string& path, const SnapshotFrame& frame) {
   std::fprintf(f.get(), "ITEM: BOX BOUNDS ff ff ff\n%.9g %.9g\n%.9g %.9g\n%.9g %.9g\n",
                -0.5 * frame.width_cm, 0.5 * frame.width_cm, 0.0, frame.gap_cm,
                zlo - frame.bead_radius_cm, zhi + frame.bead_radius_cm);
-  std::fprintf(f.get(), "ITEM: ATOMS id radius x y z vx vy vz omegax omegay omegaz\n");
+  // `type` as LAMMPS's granular dumps write it (1: a bead), which readers such as ASE require.
+  std::fprintf(f.get(), "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n");
   for (const auto& b : beads) {
-    std::fprintf(f.get(), "%lld %.6g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n",
+    std::fprintf(f.get(), "%lld 1 %.6g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n",
                  static_cast<long long>(b.id), frame.bead_radius_cm, b.x, b.y, b.z, b.vx, b.vy,
                  b.vz, b.wx, b.wy, b.wz);
   }

@@ -1,6 +1,6 @@
-// Snapshots OVITO opens directly: one LAMMPS text dump per frame (id, radius, position, velocity,
-// angular velocity; CGS), and the walls once, as a VTK surface (extruded between the plates) and
-// as a CSV of segments.
+// Snapshots OVITO opens directly: one LAMMPS text dump per frame (id, type, radius, position,
+// velocity, angular velocity; CGS), and the walls once, as a VTK surface (extruded between the
+// plates) and as a CSV of segments.
 #pragma once
 
 #include <string>

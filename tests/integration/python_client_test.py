@@ -75,7 +75,7 @@ class PythonClientTest(unittest.TestCase):
         self.assertEqual([e["state"] for e in events if e["kind"] == "state"][-1], "succeeded")
         sequences = [e["sequence"] for e in events]
         self.assertEqual(sequences, sorted(sequences), "events arrive in order")
-        result = events[-1]["result"]
+        result = events[-1]["result"]["summary"]
 
         rows = self.lab.runs(radius="0.4cm", beta=0, gap="1.10d", wall_friction=0.23)
         self.assertEqual(len(rows), 1, rows)
@@ -84,10 +84,18 @@ class PythonClientTest(unittest.TestCase):
         self.assertEqual(row["flow_rate_mean_beads_per_s"], result["flow_rate_mean_beads_per_s"])
         self.assertAlmostEqual(row["orifice_radius_cm"], 0.4, places=12)
         self.assertIsInstance(row["run_id"], int)
+        # The rows' keys are the CLI's column names: one name per quantity.
+        for key in ("hopper_angle_deg", "plate_friction", "width_cm", "bead_count", "seed"):
+            self.assertIn(key, row)
+        self.assertEqual(row["width_cm"], 3.0)
+        self.assertNotIn("beta_deg", row)
+        self.assertEqual(len(self.lab.runs(radius="4d", diameter="1mm")), 1)
+        self.assertEqual(len(self.lab.runs(radius="4d", diameter="2mm")), 0)
 
         whole = self.lab.run(row["run_id"])
         self.assertEqual(len(whole["report"]["flow_rate"]["blocks"]), 2)
         self.assertEqual(whole["report"]["parameters"]["width_cm"], 3.0)
+        self.assertEqual(whole["summary"], row)
 
         try:
             import pandas

@@ -10,10 +10,12 @@
 
 #include <array>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include "siloflow/v1/siloflow.grpc.pb.h"
@@ -38,6 +40,25 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
   EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0) << args[0];
   posix_spawn_file_actions_destroy(&actions);
   return pid;
+}
+
+// The processes whose parent is `parent` (from /proc/PID/stat: "pid (comm) state ppid ...").
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string text((std::istreambuf_iterator<char>(stat)), {});
+    const auto close = text.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(text.substr(close + 1));
+    std::string state;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent) out.push_back(static_cast<pid_t>(std::stoi(name)));
+  }
+  return out;
 }
 
 int wait_exit(pid_t pid, std::chrono::seconds limit) {
@@ -195,17 +216,25 @@ TEST_F(Cluster, SubmitWatchStoreAndQuery) {
   }
   EXPECT_EQ(blocks, 4);
   EXPECT_GE(profiles, 1) << "profile snapshots stream with the blocks";
-  const auto run_id = events.back()["result"]["run_id"].get<std::string>();  // int64 as text
+  // A number, as in the rows (protobuf's JSON mapping alone would write a 64-bit id as text).
+  const auto run_id = std::to_string(events.back()["result"]["summary"]["run_id"].get<long long>());
   const auto runs = cli("runs --beta 0 --radius 4mm --gap 1.1d --wall-friction 0.23 --json");
   ASSERT_EQ(runs.status, 0) << runs.out;
   const auto found = nlohmann::json::parse(runs.out);
   ASSERT_EQ(found.size(), 1u);
-  EXPECT_EQ(std::to_string(found[0]["id"].get<long long>()), run_id);
+  EXPECT_EQ(std::to_string(found[0]["run_id"].get<long long>()), run_id);
+  // Every column a local query gives, a remote one gives, with the same names and values.
+  EXPECT_EQ(found[0]["width_cm"], 3.0);
+  EXPECT_EQ(found[0]["bead_count"], 500);
+  EXPECT_EQ(found[0]["seed"], 1);
+  EXPECT_EQ(found[0]["owner"], "ana");
+  EXPECT_EQ(found[0]["blocks_measured"], 4);
   const auto shown = cli("show " + run_id + " --json");
   ASSERT_EQ(shown.status, 0);
   const auto whole = nlohmann::json::parse(shown.out);
-  EXPECT_EQ(whole["flow_rate"]["blocks"].size(), 4u);
-  EXPECT_DOUBLE_EQ(whole["parameters"]["orifice_radius_cm"].get<double>(), 0.4);
+  EXPECT_EQ(whole["report"]["flow_rate"]["blocks"].size(), 4u);
+  EXPECT_DOUBLE_EQ(whole["report"]["parameters"]["orifice_radius_cm"].get<double>(), 0.4);
+  EXPECT_EQ(whole["summary"], found[0]);
 }
 
 TEST_F(Cluster, IdempotentSubmitAndIdenticalWorkDoneOnce) {
@@ -219,6 +248,14 @@ TEST_F(Cluster, IdempotentSubmitAndIdenticalWorkDoneOnce) {
   req.set_request_id("another-request");  // same spec, other user: attached to the same job
   ASSERT_TRUE(call_submit("tok-ben", req, &c).ok());
   EXPECT_EQ(a.job_id(), c.job_id());
+  // `jobs --mine` means the token's user, whatever $USER says (a shared lab account).
+  ::setenv("USER", "ben", 1);
+  const auto anas = nlohmann::json::parse(cli("jobs --mine --json", "tok-ana").out);
+  ASSERT_EQ(anas.size(), 1u);
+  EXPECT_EQ(anas[0]["job_id"], a.job_id());
+  EXPECT_EQ(anas[0]["owner"], "ana");
+  ::setenv("USER", "ana", 1);
+  EXPECT_EQ(nlohmann::json::parse(cli("jobs --mine --json", "tok-ben").out).size(), 0u);
   start_worker();
   const auto done = wait_for(a.job_id(), 60s);
   ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
@@ -265,22 +302,25 @@ TEST_F(Cluster, SweepCreatesTheProductAndFinishesWithItsRuns) {
   for (const auto& g : fit.groups()) {
     SCOPED_TRACE(g.hopper_angle_deg());
     EXPECT_EQ(g.run_ids_size(), 2);
-    ASSERT_EQ(g.measured_beads_per_s_size(), 2);
+    ASSERT_EQ(g.runs_size(), 2);
+    int matched = 0;
     for (const auto& r : runs) {
-      for (int k = 0; k < g.run_ids_size(); ++k) {
-        if (r["run_id"] == g.run_ids(k)) {
-          EXPECT_EQ(r["flow_rate"]["mean_beads_per_s"].get<double>(), g.measured_beads_per_s(k));
+      for (const auto& fitted : g.runs()) {
+        if (r["run_id"] == fitted.run_id()) {
+          ++matched;
+          EXPECT_EQ(r["flow_rate_mean_beads_per_s"].get<double>(), fitted.measured_beads_per_s());
         }
       }
     }
+    EXPECT_EQ(matched, 2);
     // v_c(R) = sqrt(2 gamma g R) has one parameter, so two radii fit it; gamma is the free-fall
     // height in units of R, of order one (the paper finds 0.3 to 3): (0.1, 10) catches a unit slip.
-    ASSERT_TRUE(g.has_gamma()) << g.error();
+    ASSERT_TRUE(g.has_gamma()) << g.DebugString();
     EXPECT_GT(g.gamma().value(), 0.1);
     EXPECT_LT(g.gamma().value(), 10.0);
     // phi_c(R) has three parameters: two radii cannot fit it, and the group says so.
     EXPECT_FALSE(g.has_phi_inf());
-    EXPECT_FALSE(g.error().empty());
+    EXPECT_GT(g.errors_size(), 0);
   }
   // A selection that matches no run gives no group.
   fit_req.mutable_selection()->mutable_hopper_angle_deg()->set_lo(60.0);
@@ -385,9 +425,9 @@ TEST_F(Cluster, AKilledWorkerLosesItsLeaseAndAnotherResumesFromItsCheckpoint) {
   const auto b =
       nlohmann::json::parse(cli("show " + std::to_string(done.run_id()) + " --json").out);
   // The resumed run continues the same trajectory: the uninterrupted run's result exactly.
-  EXPECT_EQ(a["flow_rate"]["blocks"], b["flow_rate"]["blocks"]);
-  EXPECT_EQ(a["fit"], b["fit"]);
-  EXPECT_EQ(a["steps"], b["steps"]);
+  EXPECT_EQ(a["report"]["flow_rate"]["blocks"], b["report"]["flow_rate"]["blocks"]);
+  EXPECT_EQ(a["report"]["fit"], b["report"]["fit"]);
+  EXPECT_EQ(a["report"]["steps"], b["report"]["steps"]);
 }
 
 TEST_F(Cluster, AKilledServerRestartsWithItsRunsAndQueue) {
@@ -459,7 +499,17 @@ TEST_F(Cluster, LocalWorkersRunJobsAndStopWithTheServer) {
   siloflow::v1::Job job;
   ASSERT_TRUE(call_submit("tok-ana", req, &job).ok());
   EXPECT_EQ(wait_for(job.job_id(), 60s).state(), siloflow::v1::JOB_STATE_SUCCEEDED);
-  // SIGTERM reaches the local workers too, and siloflowd exits 0 (checked in TearDown).
+  const auto local = children_of(server_);
+  ASSERT_EQ(local.size(), 1u) << "one local worker, a child of siloflowd";
+  // SIGTERM to siloflowd stops its local workers too, and it exits 0.
+  kill(server_, SIGTERM);
+  EXPECT_EQ(wait_exit(server_, 10s), 0);
+  server_ = 0;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (kill(local[0], 0) == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_NE(kill(local[0], 0), 0) << "the local worker outlived its server";
 }
 
 }  // namespace

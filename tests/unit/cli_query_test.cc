@@ -13,6 +13,7 @@
 
 #include "tests/unit/cli_runner.h"
 
+#include <vector>
 #include "storage/run_store.h"
 
 namespace {
@@ -31,61 +32,96 @@ class CliQuery : public ::testing::Test {
               .string();
     std::filesystem::remove(db_);
     siloflow::storage::RunStore store(db_);
-    store.insert(run(0.0, 1.0, 1.1, 0.23, 6887.2, 827.7, "measured"));
-    store.insert(run(30.0, 0.25, 1.15, 0.4, 0.0, 0.0, "clogged"));
+    store.insert(report(0.0, 1.0, 1.1, 0.23, 6887.2, 827.7, "measured"), "k1", "ana");
+    store.insert(report(30.0, 0.25, 1.15, 0.4, 0.0, 0.0, "clogged"), "k2", "ana");
   }
   void TearDown() override {
     for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(db_ + s);
   }
-  static siloflow::storage::RunRecord run(double beta, double r, double gap, double mu, double q,
-                                          double sd, const char* state) {
-    siloflow::storage::RunRecord rec;
-    rec.job_key = "k" + std::to_string(r);
-    rec.created_at = "2026-01-02T03:04:05Z";
-    rec.owner = "ana";
-    rec.state = state;
-    rec.beta_deg = beta, rec.orifice_radius_cm = r, rec.gap_over_d = gap, rec.wall_friction = mu;
-    rec.width_cm = 10, rec.bead_count = 7979, rec.seed = 12345, rec.engine_version = "0.1.0";
+  static siloflow::v1::RunReport report(double beta, double r, double gap, double mu, double q,
+                                        double sd, const char* state) {
+    siloflow::v1::RunReport rep;
+    rep.set_engine_version("0.1.0");
+    rep.set_seed(12345);
+    auto* p = rep.mutable_parameters();
+    p->set_hopper_angle_deg(beta), p->set_orifice_radius_cm(r), p->set_gap_over_d(gap);
+    p->set_plate_friction(mu), p->set_width_cm(10), p->set_diameter_cm(0.1);
+    rep.set_beads_initial(7979);
+    rep.mutable_discharge()->set_ended_by(state);
     if (q > 0) {
-      rec.flow_rate_beads_per_s = q, rec.flow_rate_std_beads_per_s = sd;
-      rec.a = 0.41, rec.b = 0.21, rec.phi_c = 0.688, rec.v_c_cm_s = 45.34;
+      auto* flow = rep.mutable_flow_rate();
+      flow->set_mean_beads_per_s(q), flow->set_std_beads_per_s(sd);
+      flow->add_blocks()->set_rate_beads_per_s(q);
+      auto* fit = rep.mutable_fit();
+      fit->mutable_a()->set_value(0.41), fit->mutable_b()->set_value(0.21);
+      fit->mutable_phi_c()->set_value(0.688), fit->mutable_v_c_cm_s()->set_value(45.34);
     }
-    rec.parameters_json = R"({"orifice_radius_cm":)" + std::to_string(r) + "}";
-    rec.result_json = R"({"parameters":{"orifice_radius_cm":1.0},"fit":{"a":null,"b":null,)"
-                      R"("phi_c":null,"v_c":null,"j_c":null}})";
-    return rec;
+    return rep;
   }
   std::string db_;
 };
 
+// The width, bead count and seed are in the table: two runs at the same (β, R, ε, μ_w) from
+// different silos must not look like one run measured twice.
 TEST_F(CliQuery, TableIsAlignedWithUnits) {
   const auto o = cli("runs --db " + db_);
   EXPECT_EQ(o.status, 0);
   EXPECT_EQ(o.out,
-            "   id   beta       R    gap   mu_w       Q (beads/s)      a      b  phi_c      v_c  "
-            "state\n"
-            "         deg      cm      d                                                   cm/s\n"
-            "    1    0.0   1.000  1.100  0.230       6887 +- 828  0.410  0.210  0.688     45.3  "
-            "measured\n"
-            "    2   30.0   0.250  1.150  0.400                 -      -      -      -        -  "
-            "clogged\n");
+            "   id  beta      R   gap  mu_w     W   beads   seed      Q (beads/s)      a      b "
+            "phi_c    v_c  state\n"
+            "        deg     cm     d          cm                     mean +- std              "
+            "         cm/s\n"
+            "    1   0.0  1.000 1.100 0.230  10.0    7979  12345      6887 +- 828  0.410  0.210 "
+            "0.688   45.3  measured\n"
+            "    2  30.0  0.250 1.150 0.400  10.0    7979  12345                -      -      - "
+            "    -      -  clogged\n");
 }
 
+// One name per quantity: the CSV header and the JSON keys are the store's columns
+// (RunSummary's fields), with nulls for what a run lacks.
 TEST_F(CliQuery, CsvAndJsonForMachines) {
   const auto csv = cli("runs --db " + db_ + " --csv --beta 30");
-  EXPECT_EQ(csv.out,
-            "id,beta_deg,orifice_radius_cm,gap_over_d,wall_friction,flow_rate_beads_per_s,"
-            "flow_rate_std_beads_per_s,a,b,phi_c,v_c_cm_s,state\n"
-            "2,30,0.25,1.15,0.4,-,-,-,-,-,-,clogged\n");
+  const auto header = csv.out.substr(0, csv.out.find('\n'));
+  EXPECT_EQ(header,
+            "run_id,job_key,created_at,owner,state,hopper_angle_deg,orifice_radius_cm,gap_over_d,"
+            "plate_friction,width_cm,diameter_cm,bead_count,reinject,seed,engine_version,"
+            "flow_rate_mean_beads_per_s,flow_rate_std_beads_per_s,flow_rate_sem_beads_per_s,"
+            "flow_rate_mass_g_per_s,blocks_measured,a,b,phi_c,v_c_cm_s,j_c_cm_s");
+  EXPECT_NE(csv.out.find("\n2,k2,"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find(",clogged,30,0.25,1.15,0.4,10,0.1,7979,false,12345,0.1.0,,,,,0,,,,,\n"),
+            std::string::npos)
+      << csv.out;
   const auto json = cli("runs --db " + db_ + " --json --radius 5mm..2cm --wall-friction 0.23");
   const auto runs = nlohmann::json::parse(json.out);
   ASSERT_EQ(runs.size(), 1u);
-  EXPECT_EQ(runs[0]["id"], 1);
+  EXPECT_EQ(runs[0]["run_id"], 1);
   EXPECT_EQ(runs[0]["state"], "measured");
-  EXPECT_DOUBLE_EQ(runs[0]["flow_rate_beads_per_s"].get<double>(), 6887.2);
+  EXPECT_EQ(runs[0]["width_cm"], 10.0);
+  EXPECT_EQ(runs[0]["bead_count"], 7979);
+  EXPECT_EQ(runs[0]["seed"], 12345);
+  EXPECT_DOUBLE_EQ(runs[0]["flow_rate_mean_beads_per_s"].get<double>(), 6887.2);
+  EXPECT_TRUE(runs[0]["j_c_cm_s"].is_null());
   const auto one = nlohmann::json::parse(cli("show 1 --db " + db_ + " --json").out);
-  EXPECT_EQ(one["seed"], 12345);
-  EXPECT_EQ(one["parameters"]["orifice_radius_cm"], 1.0);
+  EXPECT_EQ(one["summary"]["seed"], 12345);
+  EXPECT_EQ(one["report"]["parameters"]["orifice_radius_cm"], 1.0);
+  EXPECT_EQ(one["report"]["fit"]["v_c_cm_s"]["value"], 45.34);
+}
+
+// A radius in d means the filter's bead: the paper's 0.1 cm unless --diameter says otherwise.
+TEST_F(CliQuery, ALengthInDiametersUsesTheFiltersBead) {
+  auto ids = [&](const std::string& args) {
+    std::vector<int> out;
+    for (const auto& r : nlohmann::json::parse(cli("runs --json --db " + db_ + " " + args).out)) {
+      out.push_back(r["run_id"].get<int>());
+    }
+    return out;
+  };
+  EXPECT_EQ(ids("--radius 10d"), std::vector<int>{1});
+  EXPECT_EQ(ids("--radius 5d --diameter 2mm"), std::vector<int>{1});
+  EXPECT_EQ(ids("--radius 5d"), std::vector<int>{});
+  const auto bad = cli("runs --db " + db_ + " --diameter 3d");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("--diameter: give a positive length"), std::string::npos) << bad.out;
 }
 
 TEST_F(CliQuery, FilterMistakesAreUsageErrors) {

@@ -7,10 +7,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "tests/unit/test_beads.h"
 #include "core/measure/exit_line_probe.h"
 #include "core/measure/shapiro_wilk.h"
 #include "core/measure/snapshot_writer.h"
+#include "tests/unit/test_beads.h"
 
 namespace siloflow::measure {
 namespace {
@@ -108,15 +108,16 @@ TEST(Snapshot, DumpParsesBackWithTheHeaderOvitoExpects) {
   EXPECT_EQ(lines[4], "ITEM: NUMBER OF ATOMS");
   EXPECT_EQ(lines[5], "2");
   EXPECT_EQ(lines[6], "ITEM: BOX BOUNDS ff ff ff");
-  EXPECT_EQ(lines[10], "ITEM: ATOMS id radius x y z vx vy vz omegax omegay omegaz");
+  EXPECT_EQ(lines[10], "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz");
   std::istringstream row(lines[11]);
   std::vector<double> cols;
   for (double v; row >> v;) cols.push_back(v);
-  ASSERT_EQ(cols.size(), 11u);
+  ASSERT_EQ(cols.size(), 12u);
   EXPECT_EQ(cols[0], 7);
-  EXPECT_DOUBLE_EQ(cols[1], 0.05);
-  EXPECT_DOUBLE_EQ(cols[4], 0.3);
-  EXPECT_DOUBLE_EQ(cols[7], 3.0);
+  EXPECT_EQ(cols[1], 1);  // type: a bead
+  EXPECT_DOUBLE_EQ(cols[2], 0.05);
+  EXPECT_DOUBLE_EQ(cols[5], 0.3);
+  EXPECT_DOUBLE_EQ(cols[8], 3.0);
   EXPECT_EQ(lines[12].substr(0, 2), "9 ");
   write_walls(dir.string(), dem::build_walls({}, true, 10.0), 0.11);
   std::ifstream vtk(dir / "walls.vtk");

@@ -50,15 +50,18 @@ TEST_F(JobQueueTest, IdenticalWorkAttachesWhileRunningAndIsCachedWhenDone) {
   EXPECT_EQ(twin.job.id, first.job.id);
   const auto leased = queue_->lease_next("w1", "L1", 1000, 5000);
   ASSERT_TRUE(leased);
-  RunRecord run;
-  run.job_key = "k1", run.owner = "ana", run.state = "measured", run.engine_version = "0.1.0";
-  run.parameters_json = "{}", run.result_json = "{}";
-  ASSERT_TRUE(queue_->finish("L1", "succeeded", &run, "measured"));
+  v1::RunReport report;
+  report.set_engine_version("0.1.0");
+  report.mutable_discharge()->set_ended_by("measured");
+  ASSERT_TRUE(queue_->finish("L1", v1::JOB_STATE_SUCCEEDED, &report, "measured"));
   const auto cached = queue_->submit(job("k1", "cleo", "r3"));
   EXPECT_EQ(cached.how, SubmitOutcome::How::kCached);
   EXPECT_EQ(cached.job.id, first.job.id);
   EXPECT_GT(cached.job.run_id, 0);
-  EXPECT_TRUE(store_->get(cached.job.run_id));
+  const auto stored = store_->get(cached.job.run_id);
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->summary().job_key(), "k1");  // stored under the job's key and owner
+  EXPECT_EQ(stored->summary().owner(), "ana");
   auto fresh = job("k1", "cleo", "r4");
   fresh.skip_cache = true;
   EXPECT_EQ(queue_->submit(fresh).how, SubmitOutcome::How::kCreated);
@@ -83,13 +86,13 @@ TEST_F(JobQueueTest, AnExpiredLeaseRequeuesUntilTheAttemptsRunOut) {
   EXPECT_TRUE(queue_->renew("L1", 500, 1000));  // now expires at 1500
   EXPECT_TRUE(queue_->expire(1400, 2).empty());
   ASSERT_EQ(queue_->expire(1600, 2).size(), 1u);
-  EXPECT_EQ(queue_->get(id)->state, "queued");
+  EXPECT_EQ(queue_->get(id)->state, v1::JOB_STATE_QUEUED);
   EXPECT_FALSE(queue_->renew("L1", 1700, 1000));  // the old lease is gone
-  EXPECT_FALSE(queue_->finish("L1", "succeeded", nullptr, ""));
+  EXPECT_FALSE(queue_->finish("L1", v1::JOB_STATE_SUCCEEDED, nullptr, ""));
   ASSERT_TRUE(queue_->lease_next("w2", "L2", 2000, 1000));
   queue_->expire(5000, 2);
   const auto failed = queue_->get(id);
-  EXPECT_EQ(failed->state, "failed");
+  EXPECT_EQ(failed->state, v1::JOB_STATE_FAILED);
   EXPECT_NE(failed->message.find("lost 2 times"), std::string::npos) << failed->message;
 }
 
@@ -103,7 +106,7 @@ TEST_F(JobQueueTest, ACheckpointOutlivesALostLeaseAndGoesWhenTheJobEnds) {
   EXPECT_EQ(queue_->get(j.id)->checkpoint_step, 1200);
   // The lease expires: the job is queued again with its checkpoint, for the next worker.
   queue_->expire(10000, 3);
-  ASSERT_EQ(queue_->get(j.id)->state, "queued");
+  ASSERT_EQ(queue_->get(j.id)->state, v1::JOB_STATE_QUEUED);
   EXPECT_FALSE(queue_->save_checkpoint("L1", {state, 2400, 0.0048}))
       << "a lost lease saves nothing";
   const auto kept = queue_->checkpoint(j.id);
@@ -112,7 +115,7 @@ TEST_F(JobQueueTest, ACheckpointOutlivesALostLeaseAndGoesWhenTheJobEnds) {
   EXPECT_EQ(kept->step, 1200);
   EXPECT_DOUBLE_EQ(kept->sim_time_s, 0.0024);
   ASSERT_TRUE(queue_->lease_next("w2", "L2", 11000, 5000));
-  ASSERT_TRUE(queue_->finish("L2", "failed", nullptr, "numerical failure"));
+  ASSERT_TRUE(queue_->finish("L2", v1::JOB_STATE_FAILED, nullptr, "numerical failure"));
   EXPECT_FALSE(queue_->checkpoint(j.id)) << "an ended job keeps no checkpoint";
   EXPECT_EQ(queue_->get(j.id)->checkpoint_step, 1200) << "but says how far it had come";
 }
@@ -121,14 +124,15 @@ TEST_F(JobQueueTest, CancelTellsTheWorkerOnce) {
   const auto id = queue_->submit(job("k")).job.id;
   ASSERT_TRUE(queue_->lease_next("w1", "L1", 0, 1000));
   queue_->mark_running("L1");
-  EXPECT_EQ(queue_->cancel(id)->state, "cancelled");
+  EXPECT_EQ(queue_->cancel(id)->state, v1::JOB_STATE_CANCELLED);
   const auto tell = queue_->cancelled_leases("w1");
   ASSERT_EQ(tell.size(), 1u);
   EXPECT_EQ(tell[0].lease_id, "L1");
   queue_->clear_lease(id);
   EXPECT_TRUE(queue_->cancelled_leases("w1").empty());
-  EXPECT_FALSE(queue_->finish("L1", "succeeded", nullptr, ""));  // a late result is not taken
-  EXPECT_EQ(queue_->get(id)->state, "cancelled");
+  EXPECT_FALSE(
+      queue_->finish("L1", v1::JOB_STATE_SUCCEEDED, nullptr, ""));  // a late result is not taken
+  EXPECT_EQ(queue_->get(id)->state, v1::JOB_STATE_CANCELLED);
 }
 
 TEST_F(JobQueueTest, SurvivesReopening) {
@@ -137,8 +141,61 @@ TEST_F(JobQueueTest, SurvivesReopening) {
   store_.reset();
   RunStore store(path_);
   JobQueue again(store);
-  EXPECT_EQ(again.get(id)->state, "queued");
+  EXPECT_EQ(again.get(id)->state, v1::JOB_STATE_QUEUED);
   EXPECT_EQ(again.submit(job("k", "ana", "r")).how, SubmitOutcome::How::kRetried);
+}
+
+}  // namespace
+}  // namespace siloflow::storage
+
+namespace siloflow::storage {
+namespace {
+
+// The life cycle of storage/job_state.h: its terminal set, its steps, and the names the jobs
+// table keeps, each state and back.
+TEST(JobStates, TerminalSetTransitionsAndNames) {
+  for (auto s : {v1::JOB_STATE_SUCCEEDED, v1::JOB_STATE_CLOGGED, v1::JOB_STATE_FAILED,
+                 v1::JOB_STATE_CANCELLED}) {
+    EXPECT_TRUE(is_terminal(s)) << job_state_name(s);
+    EXPECT_FALSE(can_transition(s, v1::JOB_STATE_QUEUED)) << "a terminal state never changes";
+    EXPECT_FALSE(can_transition(s, v1::JOB_STATE_CANCELLED));
+  }
+  for (auto s : {v1::JOB_STATE_QUEUED, v1::JOB_STATE_LEASED, v1::JOB_STATE_RUNNING}) {
+    EXPECT_FALSE(is_terminal(s));
+    EXPECT_TRUE(can_transition(s, v1::JOB_STATE_CANCELLED)) << "a user may cancel it";
+  }
+  EXPECT_TRUE(can_transition(v1::JOB_STATE_QUEUED, v1::JOB_STATE_LEASED));
+  EXPECT_FALSE(can_transition(v1::JOB_STATE_QUEUED, v1::JOB_STATE_SUCCEEDED));
+  EXPECT_TRUE(can_transition(v1::JOB_STATE_RUNNING, v1::JOB_STATE_QUEUED));  // a lost lease
+  EXPECT_FALSE(can_transition(v1::JOB_STATE_RUNNING, v1::JOB_STATE_LEASED));
+  EXPECT_EQ(sql_list(kActiveStates), "('leased', 'running')");
+  for (int i = v1::JobState_MIN; i <= v1::JobState_MAX; ++i) {
+    const auto s = static_cast<v1::JobState>(i);
+    if (s == v1::JOB_STATE_UNSPECIFIED) continue;
+    EXPECT_EQ(job_state_from_name(job_state_name(s)), s) << i;
+  }
+  EXPECT_EQ(job_state_from_name("done"), v1::JOB_STATE_UNSPECIFIED);
+  EXPECT_EQ(job_state_of_run("clogged"), v1::JOB_STATE_CLOGGED);
+  EXPECT_EQ(job_state_of_run("emptied"), v1::JOB_STATE_SUCCEEDED);
+}
+
+// A job ends only in a terminal state; anything else is a programming error, refused.
+TEST(JobStates, FinishRefusesAStateThatIsNotTerminal) {
+  const auto path = (std::filesystem::temp_directory_path() /
+                     ("siloflow_states_" + std::to_string(::getpid()) + ".sqlite"))
+                        .string();
+  std::filesystem::remove(path);
+  {
+    RunStore store(path);
+    JobQueue queue(store);
+    NewJob job;
+    job.job_key = "k", job.owner = "ana", job.spec = "x";
+    queue.submit(job);
+    ASSERT_TRUE(queue.lease_next("w", "L", 0, 1000));
+    EXPECT_THROW(queue.finish("L", v1::JOB_STATE_RUNNING, nullptr, ""), StoreError);
+    EXPECT_EQ(queue.by_lease("L")->state, v1::JOB_STATE_LEASED);
+  }
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
 }
 
 }  // namespace

@@ -1,12 +1,15 @@
-// The SQLite run store: schema and migrations, a run round-trips whole, and the (β, R, ε, μ_w)
-// queries tolerate float noise.
+// The SQLite run store: schema and migrations, a run round-trips whole, its row is RunSummary's
+// fields, and the (β, R, ε, μ_w) queries tolerate float noise.
 #include "storage/run_store.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
+#include <set>
+
+#include "storage/run_columns.h"
+#include "wire/job_key.h"
 
 namespace siloflow::storage {
 namespace {
@@ -23,19 +26,47 @@ class RunStoreTest : public ::testing::Test {
   void TearDown() override {
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
   }
-  static RunRecord run(double beta, double radius, double gap, double mu_w) {
-    RunRecord r;
-    r.job_key = fingerprint(std::to_string(beta) + std::to_string(radius));
-    r.owner = "ana";
-    r.state = "measured";
-    r.beta_deg = beta, r.orifice_radius_cm = radius, r.gap_over_d = gap, r.wall_friction = mu_w;
-    r.width_cm = 10, r.bead_count = 7979, r.seed = 12345, r.engine_version = "0.1.0";
-    r.flow_rate_beads_per_s = 6900.0, r.flow_rate_std_beads_per_s = 800.0;
-    r.a = 0.5, r.v_c_cm_s = 60.0;
-    r.parameters_json = R"({"orifice_radius_cm":1})";
-    r.result_json = R"({"flow_rate":{}})";
-    r.blocks = {{0, 0.07, 0.08, 7000.0}, {1, 0.08, 0.0912, 6800.0}};
-    r.profile = {{-0.5, -0.5, 0.6, -40.0, 1.0, 12}, {0.5, 0.5, 0.62, -41.0, -1.0, 11}};
+  // A measured run's report, with a velocity fit and no solid-fraction fit.
+  static v1::RunReport report(double beta, double radius, double gap, double mu_w) {
+    v1::RunReport r;
+    r.set_engine_version("0.1.0");
+    r.set_seed(12345);
+    auto* p = r.mutable_parameters();
+    p->set_hopper_angle_deg(beta);
+    p->set_orifice_radius_cm(radius);
+    p->set_gap_over_d(gap);
+    p->set_plate_friction(mu_w);
+    p->set_width_cm(10);
+    p->set_diameter_cm(0.1);
+    r.set_beads_initial(7979);
+    r.mutable_discharge()->set_ended_by("measured");
+    auto* q = r.mutable_flow_rate();
+    q->set_mean_beads_per_s(6900);
+    q->set_std_beads_per_s(800);
+    for (int k = 0; k < 2; ++k) {
+      auto* b = q->add_blocks();
+      b->set_index(k);
+      b->set_t_start_s(0.07 + 0.01 * k);
+      b->set_t_end_s(0.08 + 0.01 * k);
+      b->set_rate_beads_per_s(k ? 6800 : 7000);
+    }
+    r.mutable_fit()->mutable_a()->set_value(0.5);
+    r.mutable_fit()->mutable_v_c_cm_s()->set_value(60);
+    r.mutable_fit()->add_errors("phi(x): too few frames");
+    auto* pr = r.mutable_profiles();
+    for (double x : {-0.5, 0.5}) {
+      pr->add_x_over_r(x), pr->add_x_cm(x * radius), pr->add_phi(0.6), pr->add_vz_cm_s(-40);
+      pr->add_vx_cm_s(x), pr->add_counts(12);
+    }
+    return r;
+  }
+  static std::int64_t insert(RunStore& store, double beta, double radius, double gap, double mu_w) {
+    return store.insert(report(beta, radius, gap, mu_w),
+                        wire::fingerprint(std::to_string(beta) + std::to_string(radius)), "ana");
+  }
+  static v1::Range exactly(double v) {
+    v1::Range r;
+    r.set_lo(v), r.set_hi(v);
     return r;
   }
   std::string path_;
@@ -45,11 +76,21 @@ TEST_F(RunStoreTest, CreatesTheSchemaAndReopensWithoutMigratingTwice) {
   {
     RunStore store(path_);
     EXPECT_EQ(store.schema_version(), kSchemaVersion);
-    store.insert(run(0, 1, 1.1, 0.23));
+    insert(store, 0, 1, 1.1, 0.23);
   }
   RunStore again(path_);
   EXPECT_EQ(again.schema_version(), kSchemaVersion);
   EXPECT_EQ(again.query({}).size(), 1u);
+}
+
+TEST_F(RunStoreTest, TheRunsTableHasRunSummarysFieldsAsItsColumns) {
+  RunStore store(path_);
+  std::set<std::string> table, message;
+  Statement info(store.database().handle(), "PRAGMA table_info(runs)");
+  while (info.step()) table.insert(info.text(1));
+  for (const auto* c : run_columns()) message.insert(c->name());
+  message.insert("report");  // the whole report beside its row
+  EXPECT_EQ(table, message);
 }
 
 TEST_F(RunStoreTest, RefusesAStoreFromANewerSiloflow) {
@@ -66,62 +107,156 @@ TEST_F(RunStoreTest, RefusesAStoreFromANewerSiloflow) {
   }
 }
 
-TEST_F(RunStoreTest, ARunRoundTripsWithItsBlocksAndProfile) {
+TEST_F(RunStoreTest, ARunRoundTripsWithItsReportAndItsRow) {
   RunStore store(path_);
-  const auto id = store.insert(run(30, 1.5, 1.15, 0.4));
+  const auto id = insert(store, 30, 1.5, 1.15, 0.4);
   const auto got = store.get(id);
   ASSERT_TRUE(got);
-  EXPECT_EQ(got->beta_deg, 30);
-  EXPECT_EQ(got->orifice_radius_cm, 1.5);
-  EXPECT_EQ(got->seed, 12345u);
-  EXPECT_EQ(*got->a, 0.5);
-  EXPECT_FALSE(got->b.has_value());  // a fit that was not made stays empty
-  ASSERT_EQ(got->blocks.size(), 2u);
-  EXPECT_EQ(got->blocks[1].rate_beads_per_s, 6800.0);
-  ASSERT_EQ(got->profile.size(), 2u);
-  EXPECT_EQ(got->profile[0].count, 12);
-  EXPECT_FALSE(got->created_at.empty());
+  const auto& row = got->summary();
+  EXPECT_EQ(row.run_id(), id);
+  EXPECT_EQ(row.hopper_angle_deg(), 30);
+  EXPECT_EQ(row.orifice_radius_cm(), 1.5);
+  EXPECT_EQ(row.width_cm(), 10);
+  EXPECT_EQ(row.bead_count(), 7979);
+  EXPECT_EQ(row.seed(), 12345u);
+  EXPECT_EQ(row.owner(), "ana");
+  EXPECT_EQ(row.state(), "measured");
+  EXPECT_EQ(row.blocks_measured(), 2);
+  EXPECT_EQ(row.a(), 0.5);
+  EXPECT_FALSE(row.has_b());  // a fit that was not made stays absent, not 0
+  EXPECT_FALSE(row.created_at().empty());
+  ASSERT_EQ(got->report().flow_rate().blocks_size(), 2);
+  EXPECT_EQ(got->report().flow_rate().blocks(1).rate_beads_per_s(), 6800.0);
+  EXPECT_EQ(got->report().fit().errors(0), "phi(x): too few frames");
+  Statement bins(store.database().handle(), "SELECT count(*) FROM profile_bins WHERE run_id = ?1");
+  bins.bind(1, id).step();
+  EXPECT_EQ(bins.integer(0), 2);
   EXPECT_FALSE(store.get(id + 1));
 }
 
 TEST_F(RunStoreTest, QueriesByParametersTolerateFloatNoise) {
   RunStore store(path_);
-  store.insert(run(0, 1.0, 1.1, 0.23));
-  store.insert(run(0, 0.9999999, 1.1, 0.23));  // the same radius, written another way
-  store.insert(run(30, 1.5, 1.1, 0.23));
-  store.insert(run(0, 2.0, 1.2, 0.0));
-  RunQuery q;
-  q.orifice_radius_cm = Range::exactly(1.0);
+  insert(store, 0, 1.0, 1.1, 0.23);
+  insert(store, 0, 0.9999999, 1.1, 0.23);  // the same radius, written another way
+  insert(store, 30, 1.5, 1.1, 0.23);
+  insert(store, 0, 2.0, 1.2, 0.0);
+  v1::QueryRunsRequest q;
+  *q.mutable_orifice_radius_cm() = exactly(1.0);
   EXPECT_EQ(store.query(q).size(), 2u);
-  q = {};
-  q.orifice_radius_cm = Range{1.0, 2.0};
-  q.beta_deg = Range::exactly(0.0);
+  q.Clear();
+  q.mutable_orifice_radius_cm()->set_lo(1.0);
+  q.mutable_orifice_radius_cm()->set_hi(2.0);
+  *q.mutable_hopper_angle_deg() = exactly(0.0);
   EXPECT_EQ(store.query(q).size(), 3u);
-  q.gap_over_d = Range::exactly(1.2);
-  q.wall_friction = Range::exactly(0.0);
+  *q.mutable_gap_over_d() = exactly(1.2);
+  *q.mutable_plate_friction() = exactly(0.0);
   ASSERT_EQ(store.query(q).size(), 1u);
-  EXPECT_EQ(store.query(q)[0].orifice_radius_cm, 2.0);
-  q = {};
-  q.state = "clogged";
+  EXPECT_EQ(store.query(q)[0].orifice_radius_cm(), 2.0);
+  q.Clear();
+  q.set_state("clogged");
   EXPECT_TRUE(store.query(q).empty());
 }
 
 TEST_F(RunStoreTest, PagesInIdOrder) {
   RunStore store(path_);
-  for (int i = 0; i < 5; ++i) store.insert(run(0, 1.0 + 0.1 * i, 1.1, 0.23));
-  RunQuery q;
-  q.limit = 2;
+  for (int i = 0; i < 5; ++i) insert(store, 0, 1.0 + 0.1 * i, 1.1, 0.23);
+  v1::QueryRunsRequest q;
+  q.set_page_size(2);
   const auto first = store.query(q);
   ASSERT_EQ(first.size(), 2u);
-  q.after_id = first.back().id;
+  q.set_page_token(std::to_string(first.back().run_id()));
   const auto second = store.query(q);
   ASSERT_EQ(second.size(), 2u);
-  EXPECT_GT(second.front().id, first.back().id);
+  EXPECT_GT(second.front().run_id(), first.back().run_id());
+  EXPECT_EQ(store.query_all({}).size(), 5u);
+  q.set_page_token("x1");
+  EXPECT_THROW(store.query(q), StoreError);
 }
 
-TEST(Fingerprint, IsStableAndDistinguishes) {
-  EXPECT_EQ(fingerprint(""), "cbf29ce484222325");  // the FNV-1a offset basis
-  EXPECT_NE(fingerprint("R=1"), fingerprint("R=1.5"));
+// A store written by the schema-3 siloflow (its runs table and a report as it wrote them: JSON
+// under the old names) opens as schema 4 with nothing lost.
+TEST_F(RunStoreTest, MigratesASchema3StoreWithItsJsonReports) {
+  {
+    Database db(path_);
+    db.exec(R"sql(
+CREATE TABLE runs (id INTEGER PRIMARY KEY, job_key TEXT NOT NULL, created_at TEXT NOT NULL,
+  owner TEXT NOT NULL, state TEXT NOT NULL, beta_deg REAL NOT NULL,
+  orifice_radius_cm REAL NOT NULL, gap_over_d REAL NOT NULL, wall_friction REAL NOT NULL,
+  width_cm REAL NOT NULL, bead_count INTEGER NOT NULL, seed INTEGER NOT NULL,
+  engine_version TEXT NOT NULL, flow_rate_beads_per_s REAL, flow_rate_std_beads_per_s REAL,
+  a REAL, b REAL, phi_c REAL, v_c_cm_s REAL, parameters_json TEXT NOT NULL,
+  result_json TEXT NOT NULL);
+CREATE INDEX runs_by_parameters ON runs (beta_deg, orifice_radius_cm, gap_over_d, wall_friction);
+CREATE TABLE flow_blocks (run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+  block INTEGER NOT NULL, t_start_s REAL NOT NULL, t_end_s REAL NOT NULL,
+  rate_beads_per_s REAL NOT NULL, PRIMARY KEY (run_id, block));
+CREATE TABLE profile_bins (run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+  bin INTEGER NOT NULL, x_over_r REAL NOT NULL, x_cm REAL NOT NULL, phi REAL NOT NULL,
+  vz_cm_s REAL NOT NULL, vx_cm_s REAL NOT NULL, count INTEGER NOT NULL,
+  PRIMARY KEY (run_id, bin));
+CREATE TABLE jobs (id INTEGER PRIMARY KEY, run_id INTEGER REFERENCES runs (id));
+INSERT INTO runs VALUES (7, 'k7', '2026-01-02T03:04:05Z', 'ana', 'measured', 30, 1.5, 1.1, 0.23,
+  10, 7979, 12345, '0.1.0', 6996, 780, 0.41, 0.2, 0.65, 61.5, '{}', '{
+  "engine_version": "0.1.0", "seed": 12345, "threads": 2,
+  "parameters": {"width_cm": 10, "orifice_radius_cm": 1.5, "hopper_angle_deg": 30,
+    "gap_over_d": 1.1, "gap_cm": 0.11, "plate_friction": 0.23, "diameter_cm": 0.1,
+    "bead_count": 7979, "reinject": false, "time_step_s": 2e-6, "collision_time_s": 1.0013e-4,
+    "fill_spacing_over_d": 1.01},
+  "beads_initial": 7979,
+  "settling": {"ended_by": "energy_threshold", "time_s": 0.4, "kinetic_energy_per_bead_erg": 1e-8},
+  "discharge": {"ended_by": "measured", "time_s": 1.2, "crossings": 5600, "beads_above_exit": 2300,
+    "beads_reinjected": 0, "clog_time_s": null},
+  "flow_rate": {"mean_beads_per_s": 6996, "std_beads_per_s": 780, "sem_beads_per_s": 97.5,
+    "mass_g_per_s": 27.5, "complete": true, "blocks": [7000, 6992],
+    "block_windows_s": [[0.1, 0.1114], [0.1114, 0.1229]]},
+  "profiles": {"x_over_r": [0], "x_cm": [0], "phi": [0.65], "vz_cm_s": [-61], "vx_cm_s": [0.1],
+    "counts": [40], "frames": 90, "crossings_in_window": 40},
+  "crossings": {"t_s": [0.1], "x_cm": [0.2], "vx_cm_s": [1], "vz_cm_s": [-60]},
+  "fit": {"a": {"value": 0.41, "error": 0.02}, "b": {"value": 0.2, "error": 0.01},
+    "phi_c": {"value": 0.65, "error": 0.01}, "v_c": {"value": 61.5, "error": 0.5},
+    "j_c": {"value": 40, "error": 0.7}, "units": {"v_c": "cm/s"}, "errors": []},
+  "fluctuations": {"samples": 40, "std_dvx_cm_s": 5, "std_dvz_cm_s": 4, "correlation": 0.02,
+    "shapiro_wilk_dvx": {"w": 0.98, "p": 0.4, "n": 40},
+    "shapiro_wilk_dvz": {"w": 0.97, "p": 0.3, "n": 40},
+    "std_dvz_by_x": {"x_over_r": [0], "std_cm_s": [4]}},
+  "snapshots_written": 0, "steps": 800000, "sim_time_s": 1.6, "wall_time_s": 30}');
+INSERT INTO flow_blocks VALUES (7, 0, 0.1, 0.1114, 7000), (7, 1, 0.1114, 0.1229, 6992);
+INSERT INTO jobs VALUES (1, 7);
+PRAGMA user_version = 3;
+)sql");
+  }
+  RunStore store(path_);
+  EXPECT_EQ(store.schema_version(), 4);
+  const auto run = store.get(7);
+  ASSERT_TRUE(run);
+  const auto& row = run->summary();
+  EXPECT_EQ(row.job_key(), "k7");
+  EXPECT_EQ(row.created_at(), "2026-01-02T03:04:05Z");
+  EXPECT_EQ(row.hopper_angle_deg(), 30);
+  EXPECT_EQ(row.plate_friction(), 0.23);
+  EXPECT_EQ(row.flow_rate_mean_beads_per_s(), 6996);
+  EXPECT_EQ(row.flow_rate_sem_beads_per_s(), 97.5);  // a new column, filled from the report
+  EXPECT_EQ(row.diameter_cm(), 0.1);
+  EXPECT_EQ(row.j_c_cm_s(), 40);
+  const auto& r = run->report();
+  EXPECT_EQ(r.parameters().bead_count(), 7979);
+  EXPECT_EQ(r.derived().gap_cm(), 0.11);
+  EXPECT_EQ(r.settling().ended_by(), "energy_threshold");
+  EXPECT_FALSE(r.discharge().has_clog_time_s());
+  ASSERT_EQ(r.flow_rate().blocks_size(), 2);
+  EXPECT_EQ(r.flow_rate().blocks(1).t_start_s(), 0.1114);
+  EXPECT_EQ(r.flow_rate().blocks(1).rate_beads_per_s(), 6992);
+  EXPECT_EQ(r.fit().v_c_cm_s().value(), 61.5);
+  EXPECT_EQ(r.profiles().crossings(), 40);
+  EXPECT_EQ(r.fluctuations().std_dvz_cm_s_by_x(0), 4);
+  v1::QueryRunsRequest q;
+  *q.mutable_hopper_angle_deg() = exactly(30);
+  EXPECT_EQ(store.query(q).size(), 1u);  // the renamed column is queried
+  // The next run takes the next id; the job still points at its run.
+  EXPECT_EQ(insert(store, 0, 1, 1.1, 0.23), 8);
+  Statement job(store.database().handle(), "SELECT run_id FROM jobs WHERE id = 1");
+  ASSERT_TRUE(job.step());
+  EXPECT_EQ(job.integer(0), 7);
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 namespace siloflow::cli {
 namespace {
 
@@ -38,6 +41,37 @@ TEST(Units, MalformedInputNamesTheOptionAndTheText) {
   EXPECT_THROW(parse_length("inf", "--width"), UsageError);
   EXPECT_THROW(parse_number("0.2cm", "--wall-friction"), UsageError);
   EXPECT_THROW(parse_time_s("3parsecs", "--dt"), UsageError);
+}
+
+// The cases the Python client's parser passes too (tests/unit/units_cases_test.py runs them there): one
+// grammar, units/units.json, two parsers that cannot drift.
+TEST(Units, TheSharedCases) {
+  std::ifstream in(SILOFLOW_UNITS_CASES);
+  ASSERT_TRUE(in) << SILOFLOW_UNITS_CASES;
+  const auto cases = nlohmann::json::parse(in)["cases"];
+  ASSERT_GT(cases.size(), 20u);
+  for (const auto& c : cases) {
+    const std::string kind = c["kind"], text = c["text"];
+    SCOPED_TRACE(kind + " '" + text + "'");
+    auto parse = [&]() -> std::pair<double, bool> {
+      if (kind == "length") {
+        const Length l = parse_length(text, "x");
+        return {l.value, l.in_diameters};
+      }
+      if (kind == "time") return {parse_time_s(text, "x"), false};
+      if (kind == "angle") return {parse_angle_deg(text, "x"), false};
+      return {parse_number(text, "x"), false};
+    };
+    if (c.value("error", false)) {
+      EXPECT_THROW(parse(), UsageError);
+      continue;
+    }
+    const auto [value, in_diameters] = parse();
+    const double want = c["value"];
+    // The same decimal text through from_chars and Python's float(): equal to 1 ulp or so.
+    EXPECT_NEAR(value, want, 1e-12 * std::max(1.0, std::abs(want)));
+    EXPECT_EQ(in_diameters, c.value("in_diameters", false));
+  }
 }
 
 }  // namespace

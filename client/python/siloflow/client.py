@@ -1,6 +1,5 @@
 """The siloflowd client: the same server, tokens and units as the ``siloflow`` CLI."""
 
-import json
 import os
 import uuid
 
@@ -35,10 +34,10 @@ _SPEC_ALIASES = {
 
 # The run store's four axes, as filters (a value, a (low, high) pair, or "low..high").
 _AXES = {
-    "beta": ("hopper_angle_deg", lambda v: units.angle_deg(v, "beta")),
-    "radius": ("orifice_radius_cm", lambda v: units.length_cm(v, "radius")),
-    "gap": ("gap_over_d", lambda v: units.length_over_d(v, "gap")),
-    "wall_friction": ("plate_friction", lambda v: units.plain(v, "wall_friction")),
+    "beta": ("hopper_angle_deg", lambda v, d: units.angle_deg(v, "beta")),
+    "radius": ("orifice_radius_cm", lambda v, d: units.length_cm(v, "radius", d)),
+    "gap": ("gap_over_d", lambda v, d: units.length_over_d(v, "gap", d)),
+    "wall_friction": ("plate_friction", lambda v, d: units.plain(v, "wall_friction")),
 }
 
 
@@ -191,9 +190,10 @@ class Client:
     def job(self, job_id):
         return job_to_dict(self._call(self._stub.Get, pb.JobRef(job_id=str(job_id)), "job"))
 
-    def jobs(self, state=None, owner=None, sweep_id=None):
-        """Jobs, oldest first, as dicts (each with its "state")."""
-        request = pb.ListJobsRequest(sweep_id=sweep_id or "", page_size=500)
+    def jobs(self, state=None, owner=None, sweep_id=None, mine=False):
+        """Jobs, oldest first, as dicts (each with its "state"). mine: only the jobs of the user
+        this client's token names."""
+        request = pb.ListJobsRequest(sweep_id=sweep_id or "", page_size=500, mine=mine)
         if state is not None:
             request.state = pb.JobState.Value("JOB_STATE_" + str(state).upper())
         if owner is not None:
@@ -205,28 +205,31 @@ class Client:
 
     # --- the run store -----------------------------------------------------------------------
 
-    def runs(self, beta=None, radius=None, gap=None, wall_friction=None, state=None, owner=None):
-        """The stored runs that match, as rows (dicts with the same keys, units in the names;
-        None where a fit could not be made): ``pandas.DataFrame(client.runs(...))``.
+    def runs(self, beta=None, radius=None, gap=None, wall_friction=None, state=None, owner=None,
+             diameter=units.PAPER_DIAMETER_CM):
+        """The stored runs that match, as rows: dicts whose keys are the store's columns (the
+        fields of siloflow.v1.RunSummary, as ``siloflow runs --json`` names them; None where a
+        value is absent): ``pandas.DataFrame(client.runs(...))``.
 
-        Each axis takes a value, a (low, high) pair or "low..high", in the CLI's units; values
-        match within float noise, so radius="1cm" finds 1.0 and 0.9999999."""
-        request = self._query(beta, radius, gap, wall_friction, state, owner)
+        Each axis takes a value, a (low, high) pair or "low..high", in the CLI's units (a length
+        in d is in diameters of `diameter`, the paper's 0.1 cm bead by default); values match
+        within float noise, so radius="1cm" finds 1.0 and 0.9999999."""
+        request = self._query(beta, radius, gap, wall_friction, state, owner, diameter)
         request.page_size = 1000
         return self._paged(self._stub.QueryRuns, request, "runs", "runs", to_dict)
 
     def run(self, run_id):
-        """One run whole: its summary, with the report (every parameter, the flow-rate blocks,
-        the profiles, the fits, the fluctuations) under "report"."""
-        result = self._call(self._stub.GetRun, pb.RunRef(run_id=int(run_id)), "run")
-        out = to_dict(result)
-        out["report"] = json.loads(out.pop("report_json") or "{}")
-        return out
+        """One run whole: {"summary": its row (as runs() gives it), "report": every parameter,
+        the flow-rate blocks, the profiles, the fits, the fluctuations}, by the fields of
+        siloflow.v1.RunResult."""
+        return to_dict(self._call(self._stub.GetRun, pb.RunRef(run_id=int(run_id)), "run"))
 
-    def fit(self, beta=None, radius=None, gap=None, wall_friction=None, state=None, owner=None):
-        """The cross-run fits of the selected runs, one dict per (beta, gap, mu_w) group."""
+    def fit(self, beta=None, radius=None, gap=None, wall_friction=None, state=None, owner=None,
+            diameter=units.PAPER_DIAMETER_CM):
+        """The cross-run fits of the selected runs, one dict per (beta, gap, mu_w, d) group,
+        with the fields of siloflow.v1.FitGroup (the same as ``siloflow fit --json``)."""
         request = pb.FitRequest(
-            selection=self._query(beta, radius, gap, wall_friction, state, owner))
+            selection=self._query(beta, radius, gap, wall_friction, state, owner, diameter))
         return [to_dict(g) for g in self._call(self._stub.Fit, request, "fit").groups]
 
     # --- specs and filters -------------------------------------------------------------------
@@ -253,8 +256,9 @@ class Client:
         return spec
 
     @staticmethod
-    def _query(beta, radius, gap, wall_friction, state, owner):
+    def _query(beta, radius, gap, wall_friction, state, owner, diameter):
         request = pb.QueryRunsRequest()
+        diameter_cm = units.length_cm(diameter, "diameter")
         for name, value in (("beta", beta), ("radius", radius), ("gap", gap),
                             ("wall_friction", wall_friction)):
             if value is None:
@@ -263,7 +267,7 @@ class Client:
             if isinstance(value, str) and ".." in value:
                 value = tuple(value.split("..", 1))
             low, high = (value if isinstance(value, tuple) else (value, value))
-            low, high = read(low), read(high)
+            low, high = read(low, diameter_cm), read(high, diameter_cm)
             if low > high:
                 raise units.UnitError(f"{name}: the range {low}..{high} is inverted")
             getattr(request, field).lo = low

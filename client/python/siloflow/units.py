@@ -1,18 +1,26 @@
 """Numbers with units, as the CLI takes them: ``"1cm"``, ``"10mm"``, ``"1.10d"``, ``"30deg"``.
 
 A plain number is CGS (cm, s) or degrees, as in the paper. Lengths in bead diameters (``d``)
-convert with the run's bead diameter, or with the paper's 0.1 cm bead in queries and sweeps, which
-name runs rather than beads (as the CLI does).
+convert with the run's bead diameter (a filter's: its ``diameter``, the paper's 0.1 cm bead by
+default). The units and their factors are those of units.json, the same file the CLI is built from,
+so the two cannot drift.
 """
 
+import json
 import math
+import os
 import re
 
 PAPER_DIAMETER_CM = 0.1
 
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "units.json")) as _spec:
+    _GRAMMAR = json.load(_spec)
+
 _NUMBER = r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
-_LENGTH_CM = {"": 1.0, "cm": 1.0, "mm": 0.1, "m": 100.0, "um": 1e-4}
-_TIME_S = {"": 1.0, "s": 1.0, "ms": 1e-3, "us": 1e-6}
+_LENGTH_CM = dict(_GRAMMAR["length_cm"])
+_IN_DIAMETERS = _GRAMMAR["length_in_diameters"]
+_TIME_S = dict(_GRAMMAR["time_s"])
+_ANGLE_DEG = dict(_GRAMMAR["angle_deg"])
 
 
 class UnitError(ValueError):
@@ -29,23 +37,27 @@ def _split(value, name):
     match = re.fullmatch(_NUMBER + r"\s*([a-z]*)", str(value).strip())
     if not match:
         raise UnitError(f"{name}: expected a number with an optional unit, got {value!r}")
-    return float(match.group(1)), match.group(2)
+    number = float(match.group(1))
+    if not math.isfinite(number):
+        raise UnitError(f"{name}: expected a finite number, got {value!r}")
+    return number, match.group(2)
 
 
 def length_cm(value, name, diameter_cm=PAPER_DIAMETER_CM):
     """A length in cm; accepts cm, mm, m, um and d (bead diameters)."""
     number, unit = _split(value, name)
-    if unit == "d":
+    if unit == _IN_DIAMETERS:
         return number * diameter_cm
     if unit not in _LENGTH_CM:
-        raise UnitError(f"{name}: unknown length unit {unit!r} in {value!r} (cm, mm, m, um, d)")
+        known = ", ".join(u for u in list(_LENGTH_CM) + [_IN_DIAMETERS] if u)
+        raise UnitError(f"{name}: unknown length unit {unit!r} in {value!r} ({known})")
     return number * _LENGTH_CM[unit]
 
 
 def length_over_d(value, name, diameter_cm=PAPER_DIAMETER_CM):
     """A length in bead diameters (the plate gap ε/d): ``"1.10d"``, a plain ratio, or a length."""
     number, unit = _split(value, name)
-    if unit in ("", "d"):
+    if unit in ("", _IN_DIAMETERS):
         return number
     return length_cm(value, name, diameter_cm) / diameter_cm
 
@@ -53,15 +65,16 @@ def length_over_d(value, name, diameter_cm=PAPER_DIAMETER_CM):
 def time_s(value, name):
     number, unit = _split(value, name)
     if unit not in _TIME_S:
-        raise UnitError(f"{name}: unknown time unit {unit!r} in {value!r} (s, ms, us)")
+        known = ", ".join(u for u in _TIME_S if u)
+        raise UnitError(f"{name}: unknown time unit {unit!r} in {value!r} ({known})")
     return number * _TIME_S[unit]
 
 
 def angle_deg(value, name):
     number, unit = _split(value, name)
-    if unit not in ("", "deg"):
+    if unit not in _ANGLE_DEG:
         raise UnitError(f"{name}: unknown angle unit {unit!r} in {value!r} (deg)")
-    return number
+    return number * _ANGLE_DEG[unit]
 
 
 def plain(value, name):
