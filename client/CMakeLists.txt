@@ -32,6 +32,8 @@ add_library(siloflow_cli_core
   sweep_command.cc
   analysis_commands.cc
   plot_command.cc
+  run_command.cc
+  subcommands.cc
 )
 target_link_libraries(siloflow_cli_core PUBLIC siloflow_wire siloflow_storage CLI11::CLI11
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -208,162 +208,201 @@ void analyse_profiles(const measure::ExitLineProbe& probe, double radius, Discha
   }
 }
 
+// One run of the protocol, phase by phase: settle (orifice closed), open, then discharge chunk by
+// chunk until an end condition holds, then the analysis of what the probes saw. The state a
+// checkpoint saves is `st_` with the engine and the probes; everything else is derived from the
+// spec, so a resumed Discharge continues the same trajectory.
+class Discharge {
+ public:
+  Discharge(const DischargeSpec& spec, int threads, DischargeObserver& obs,
+            std::string_view resume_from)
+      : spec_(spec),
+        obs_(obs),
+        started_(std::chrono::steady_clock::now()),
+        sim_(spec.simulation, dem::hexagonal_fill(spec.simulation, spec.fill), threads),
+        dt_(sim_.time_step_s()),
+        probe_(spec.flow, sim_.constants().mass_g),
+        exit_line_(spec.profiles, spec.simulation.silo.orifice_radius_cm,
+                   spec.simulation.material.diameter_cm) {
+    st_.beads_initial = static_cast<std::int64_t>(sim_.bead_count());
+    if (!resume_from.empty()) restore_run(resume_from, spec_, st_, probe_, exit_line_, sim_);
+    result_.beads_initial = st_.beads_initial;
+    result_.threads = threads;
+    result_.time_step_s = dt_;
+  }
+
+  DischargeResult run() {
+    if (st_.phase == Phase::kSettling) {
+      if (!settle()) return cancelled_while_settling();
+      open();
+    }
+    result_.settle_end = st_.settle_end;
+    result_.settle_time_s = st_.settle_time_s;
+    result_.settle_kinetic_energy_per_bead_erg = st_.settle_kinetic_energy_per_bead_erg;
+    Snapshots snapshots(spec_, sim_, st_.open_step, st_.snapshots_written);
+    std::optional<DischargeEnd> end;
+    while (!end) {
+      st_.snapshots_written = snapshots.written();
+      offer_checkpoint();
+      end = discharge_chunk(snapshots);
+    }
+    result_.end = *end;
+    return finish(snapshots);
+  }
+
+ private:
+  double wall_time_s() const {
+    return st_.wall_time_s +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  }
+
+  // Checkpoints are taken only here, at the top of a chunk: the state is then exactly what the
+  // next chunk starts from, in an uninterrupted run as in a resumed one.
+  void offer_checkpoint() {
+    if (!obs_.checkpoint_due()) return;
+    ProtocolState now = st_;
+    now.wall_time_s = wall_time_s();
+    obs_.on_checkpoint({save_run(spec_, now, probe_, exit_line_, sim_), st_.phase,
+                        sim_.step_count(), sim_.time_s()});
+  }
+
+  double kinetic_energy_per_bead_erg() const {
+    return sim_.kinetic_energy_erg() /
+           static_cast<double>(std::max<std::size_t>(1, sim_.bead_count()));
+  }
+
+  // Step 3: the orifice closed, until the kinetic energy per bead falls below the threshold
+  // (checked every check_interval_s) or the settling time runs out. False when cancelled.
+  bool settle() {
+    const std::int64_t check_steps =
+        std::max<std::int64_t>(1, std::llround(spec_.settle.check_interval_s / dt_));
+    const std::int64_t max_settle_steps = std::llround(spec_.settle.max_time_s / dt_);
+    double ke = kinetic_energy_per_bead_erg();
+    while (sim_.step_count() < max_settle_steps) {
+      offer_checkpoint();
+      if (obs_.cancel_requested()) return false;
+      sim_.advance(std::min(check_steps, max_settle_steps - sim_.step_count()));
+      ke = kinetic_energy_per_bead_erg();
+      obs_.on_progress({Phase::kSettling, sim_.time_s(), spec_.settle.max_time_s, st_.beads_initial,
+                        ke, 0, spec_.flow.blocks, 0.0, sim_.step_count()});
+      if (ke < spec_.settle.kinetic_energy_per_bead_erg) {
+        st_.settle_end = SettleEnd::kEnergyThreshold;
+        break;
+      }
+    }
+    st_.settle_time_s = sim_.time_s();
+    st_.settle_kinetic_energy_per_bead_erg = ke;
+    return true;
+  }
+
+  DischargeResult cancelled_while_settling() {
+    result_.settle_end = st_.settle_end;
+    result_.end = DischargeEnd::kCancelled;
+    result_.steps = sim_.step_count();
+    result_.wall_time_s = wall_time_s();
+    return result_;
+  }
+
+  // Step 4: the orifice opens; t = 0 from here.
+  void open() {
+    sim_.take_crossings();  // none can happen with the orifice closed; start the count clean
+    sim_.set_orifice_open(true);
+    st_.t_open_s = sim_.time_s();
+    st_.open_step = sim_.step_count();
+    st_.phase = Phase::kDischarging;
+  }
+
+  // Step 5, one chunk: advance, let the probes see the crossings and the frame, tell the
+  // observer, and say whether the discharge has ended.
+  std::optional<DischargeEnd> discharge_chunk(Snapshots& snapshots) {
+    // The window of the measured blocks, in crossings: (first, last].
+    const std::int64_t per = spec_.flow.beads_per_block;
+    const std::int64_t window_first = per * spec_.flow.skip_blocks;
+    const std::int64_t window_last = window_first + per * spec_.flow.blocks;
+    const std::int64_t frame_steps =
+        std::max<std::int64_t>(1, std::llround(spec_.profiles.frame_interval_s / dt_));
+    const bool in_window = probe_.crossings() >= window_first && probe_.crossings() < window_last;
+    // In the window the chunks shrink to the frame interval, so that φ frames are evenly spaced.
+    const std::int64_t to_frame = frame_steps - (sim_.step_count() - st_.open_step) % frame_steps;
+    sim_.advance(std::min(in_window ? to_frame : chunk_steps(dt_), snapshots.steps_to_next()));
+    const double t = sim_.time_s() - st_.t_open_s;
+    snapshots.maybe_write();
+    if (in_window && (sim_.step_count() - st_.open_step) % frame_steps == 0) {
+      exit_line_.add_frame(sim_.centres_near_exit(0.5 * spec_.simulation.material.diameter_cm));
+    }
+    auto crossings = sim_.take_crossings();
+    for (auto& c : crossings) c.time_s -= st_.t_open_s;
+    if (!crossings.empty()) {
+      st_.last_crossing_s = crossings.back().time_s;
+      obs_.on_crossings(crossings);
+      std::vector<dem::ExitCrossing> windowed;
+      for (std::size_t k = 0; k < crossings.size(); ++k) {
+        const std::int64_t ordinal = probe_.crossings() + static_cast<std::int64_t>(k) + 1;
+        if (ordinal > window_first && ordinal <= window_last) windowed.push_back(crossings[k]);
+      }
+      exit_line_.add_crossings(windowed);
+      const auto blocks = probe_.add(crossings);
+      for (const auto& block : blocks) obs_.on_block(block);
+      if (!blocks.empty()) obs_.on_profiles(exit_line_.result());
+    }
+    const std::int64_t above = st_.beads_initial + sim_.beads_reinjected() - probe_.crossings();
+    obs_.on_progress({Phase::kDischarging, t, spec_.limits.max_time_s, above,
+                      kinetic_energy_per_bead_erg(),
+                      static_cast<int>(probe_.result().blocks.size()), spec_.flow.blocks,
+                      probe_.current_rate_beads_per_s().value_or(0.0), sim_.step_count()});
+    result_.beads_above_exit = above;
+    return end_reason(t, above);
+  }
+
+  // The end conditions, in the order they are checked.
+  std::optional<DischargeEnd> end_reason(double t, std::int64_t above) {
+    if (probe_.complete() && spec_.limits.stop_when_measured) return DischargeEnd::kMeasured;
+    if (above <= 0) return DischargeEnd::kEmptied;
+    if (t - st_.last_crossing_s >= spec_.limits.clog_time_s) {
+      // The flow stopped with beads left. An arch holds beads over the orifice; a flat silo that
+      // has run dry keeps only its dead zones, on the floor beside it.
+      if (!something_over_orifice(sim_)) return DischargeEnd::kEmptied;
+      result_.clog_time_s = st_.last_crossing_s;
+      return DischargeEnd::kClogged;
+    }
+    if (t >= spec_.limits.max_time_s) {
+      return probe_.complete() ? DischargeEnd::kMeasured : DischargeEnd::kTimeLimit;
+    }
+    if (obs_.cancel_requested()) return DischargeEnd::kCancelled;
+    return std::nullopt;
+  }
+
+  DischargeResult finish(const Snapshots& snapshots) {
+    result_.discharge_time_s = sim_.time_s() - st_.t_open_s;
+    result_.flow = probe_.result();
+    result_.snapshots_written = snapshots.written();
+    analyse_profiles(exit_line_, spec_.simulation.silo.orifice_radius_cm, result_);
+    result_.crossings = probe_.crossings();
+    result_.beads_reinjected = sim_.beads_reinjected();
+    result_.steps = sim_.step_count();
+    result_.wall_time_s = wall_time_s();
+    return result_;
+  }
+
+  const DischargeSpec& spec_;
+  DischargeObserver& obs_;
+  const std::chrono::steady_clock::time_point started_;
+  dem::Simulation sim_;
+  const double dt_;
+  measure::FlowRateProbe probe_;
+  measure::ExitLineProbe exit_line_;
+  ProtocolState st_;
+  DischargeResult result_{};
+};
+
 }  // namespace
 
 DischargeResult run_discharge(const DischargeSpec& spec, int threads, DischargeObserver* observer,
                               std::string_view resume_from) {
   const auto errors = validate(spec);
   if (!errors.empty()) throw std::invalid_argument(errors.front().message());
-  const auto started = std::chrono::steady_clock::now();
-  auto wall_time = [&](const ProtocolState& st) {
-    return st.wall_time_s +
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  };
   DischargeObserver quiet;
-  DischargeObserver& obs = observer ? *observer : quiet;
-
-  dem::Simulation sim(spec.simulation, dem::hexagonal_fill(spec.simulation, spec.fill), threads);
-  const double dt = sim.time_step_s();
-  const std::int64_t chunk = chunk_steps(dt);
-  const double radius = spec.simulation.silo.orifice_radius_cm;
-  const double bead_d = spec.simulation.material.diameter_cm;
-  measure::FlowRateProbe probe(spec.flow, sim.constants().mass_g);
-  measure::ExitLineProbe exit_line(spec.profiles, radius, bead_d);
-  ProtocolState st;
-  st.beads_initial = static_cast<std::int64_t>(sim.bead_count());
-  if (!resume_from.empty()) restore_run(resume_from, spec, st, probe, exit_line, sim);
-  // Checkpoints are taken only here, at the top of a chunk: the state is then exactly what the
-  // next chunk starts from, in an uninterrupted run as in a resumed one.
-  auto offer_checkpoint = [&] {
-    if (!obs.checkpoint_due()) return;
-    ProtocolState now = st;
-    now.wall_time_s = wall_time(st);
-    obs.on_checkpoint(
-        {save_run(spec, now, probe, exit_line, sim), st.phase, sim.step_count(), sim.time_s()});
-  };
-  DischargeResult result{};
-  result.beads_initial = st.beads_initial;
-  result.threads = threads;
-  result.time_step_s = dt;
-
-  if (st.phase == Phase::kSettling) {
-    // Settle, orifice closed.
-    const std::int64_t check_steps =
-        std::max<std::int64_t>(1, std::llround(spec.settle.check_interval_s / dt));
-    const std::int64_t max_settle_steps = std::llround(spec.settle.max_time_s / dt);
-    double ke = sim.kinetic_energy_erg() / static_cast<double>(sim.bead_count());
-    while (sim.step_count() < max_settle_steps) {
-      offer_checkpoint();
-      if (obs.cancel_requested()) {
-        result.settle_end = st.settle_end;
-        result.end = DischargeEnd::kCancelled;
-        result.steps = sim.step_count();
-        result.wall_time_s = wall_time(st);
-        return result;
-      }
-      sim.advance(std::min(check_steps, max_settle_steps - sim.step_count()));
-      ke = sim.kinetic_energy_erg() / static_cast<double>(sim.bead_count());
-      obs.on_progress({Phase::kSettling, sim.time_s(), spec.settle.max_time_s, st.beads_initial, ke,
-                       0, spec.flow.blocks, 0.0, sim.step_count()});
-      if (ke < spec.settle.kinetic_energy_per_bead_erg) {
-        st.settle_end = SettleEnd::kEnergyThreshold;
-        break;
-      }
-    }
-    st.settle_time_s = sim.time_s();
-    st.settle_kinetic_energy_per_bead_erg = ke;
-    sim.take_crossings();  // none can happen with the orifice closed; start the count clean
-
-    // Open; t = 0 at the opening.
-    sim.set_orifice_open(true);
-    st.t_open_s = sim.time_s();
-    st.open_step = sim.step_count();
-    st.phase = Phase::kDischarging;
-  }
-  result.settle_end = st.settle_end;
-  result.settle_time_s = st.settle_time_s;
-  result.settle_kinetic_energy_per_bead_erg = st.settle_kinetic_energy_per_bead_erg;
-
-  // Discharge while the probes measure.
-  // The window of the measured blocks, in crossings: (first, last].
-  const std::int64_t per = spec.flow.beads_per_block;
-  const std::int64_t window_first = per * spec.flow.skip_blocks;
-  const std::int64_t window_last = window_first + per * spec.flow.blocks;
-  const std::int64_t frame_steps =
-      std::max<std::int64_t>(1, std::llround(spec.profiles.frame_interval_s / dt));
-  Snapshots snapshots(spec, sim, st.open_step, st.snapshots_written);
-  std::vector<dem::ExitCrossing> shifted;
-  for (;;) {
-    st.snapshots_written = snapshots.written();
-    offer_checkpoint();
-    const bool in_window = probe.crossings() >= window_first && probe.crossings() < window_last;
-    // In the window the chunks shrink to the frame interval, so that φ frames are evenly spaced.
-    const std::int64_t to_frame = frame_steps - (sim.step_count() - st.open_step) % frame_steps;
-    sim.advance(std::min(in_window ? to_frame : chunk, snapshots.steps_to_next()));
-    const double t = sim.time_s() - st.t_open_s;
-    snapshots.maybe_write();
-    if (in_window && (sim.step_count() - st.open_step) % frame_steps == 0) {
-      exit_line.add_frame(sim.centres_near_exit(0.5 * bead_d));
-    }
-    shifted = sim.take_crossings();
-    for (auto& c : shifted) c.time_s -= st.t_open_s;
-    if (!shifted.empty()) {
-      st.last_crossing_s = shifted.back().time_s;
-      obs.on_crossings(shifted);
-      std::vector<dem::ExitCrossing> windowed;
-      for (std::size_t k = 0; k < shifted.size(); ++k) {
-        const std::int64_t ordinal = probe.crossings() + static_cast<std::int64_t>(k) + 1;
-        if (ordinal > window_first && ordinal <= window_last) windowed.push_back(shifted[k]);
-      }
-      exit_line.add_crossings(windowed);
-      const auto blocks = probe.add(shifted);
-      for (const auto& block : blocks) obs.on_block(block);
-      if (!blocks.empty()) obs.on_profiles(exit_line.result());
-    }
-    const std::int64_t above = st.beads_initial + sim.beads_reinjected() - probe.crossings();
-    obs.on_progress(
-        {Phase::kDischarging, t, spec.limits.max_time_s, above,
-         sim.kinetic_energy_erg() / static_cast<double>(std::max<std::size_t>(1, sim.bead_count())),
-         static_cast<int>(probe.result().blocks.size()), spec.flow.blocks,
-         probe.current_rate_beads_per_s().value_or(0.0), sim.step_count()});
-    result.beads_above_exit = above;
-    if (probe.complete() && spec.limits.stop_when_measured) {
-      result.end = DischargeEnd::kMeasured;
-      break;
-    }
-    if (above <= 0) {
-      result.end = DischargeEnd::kEmptied;
-      break;
-    }
-    if (t - st.last_crossing_s >= spec.limits.clog_time_s) {
-      // The flow stopped with beads left. An arch holds beads over the orifice; a flat silo that
-      // has run dry keeps only its dead zones, on the floor beside it.
-      if (something_over_orifice(sim)) {
-        result.end = DischargeEnd::kClogged;
-        result.clog_time_s = st.last_crossing_s;
-      } else {
-        result.end = DischargeEnd::kEmptied;
-      }
-      break;
-    }
-    if (t >= spec.limits.max_time_s) {
-      result.end = probe.complete() ? DischargeEnd::kMeasured : DischargeEnd::kTimeLimit;
-      break;
-    }
-    if (obs.cancel_requested()) {
-      result.end = DischargeEnd::kCancelled;
-      break;
-    }
-  }
-  result.discharge_time_s = sim.time_s() - st.t_open_s;
-  result.flow = probe.result();
-  result.snapshots_written = snapshots.written();
-  analyse_profiles(exit_line, radius, result);
-  result.crossings = probe.crossings();
-  result.beads_reinjected = sim.beads_reinjected();
-  result.steps = sim.step_count();
-  result.wall_time_s = wall_time(st);
-  return result;
+  return Discharge(spec, threads, observer ? *observer : quiet, resume_from).run();
 }
 
 }  // namespace siloflow::protocol
