@@ -198,7 +198,7 @@ std::string profiles_plot(const Figure& f, const std::vector<v1::RunResult>& run
     }
   }
   if (phi.empty()) throw UsageError("none of the selected runs has profiles to plot");
-  return "set multiplot layout 1,2\nset key below\nset title 'Solid fraction at the exit'\n"
+  return "set multiplot layout 1,2\nset key below nobox noopaque\nset title 'Solid fraction at the exit'\n"
          "set xlabel 'x/R'\nset ylabel '{/Symbol f}'\nset xrange [-1:1]\nset yrange [0:*]\n" +
          joined(phi) + "set title 'Downward velocity at the exit'\nset ylabel '-v_z (cm/s)'\n" +
          joined(vz) + "unset multiplot\n";

@@ -4,66 +4,111 @@
 #include <sstream>
 
 #include "client/units.h"
+#include "core/protocol/parameter_limits.h"
 
 namespace siloflow::cli {
+namespace {
+
+// An option's help with the range its parameter may take (core/protocol/parameter_limits.h).
+std::string in_range(const std::string& help, const char* field) {
+  return help + "; range " + protocol::range_text(protocol::parameter_limit(field));
+}
+
+}  // namespace
 
 void RunOptions::add_to(CLI::App& c) {
-  c.add_option("--width", width, "Silo width W (default 40cm)")->group("Silo");
-  c.add_option("--radius", radius, "Orifice radius R, the orifice is |x| < R (default 1cm)")
+  c.add_option("--width", width, in_range("Silo width W (default 40cm)", "width_cm"))
       ->group("Silo");
-  c.add_option("--beta", beta, "Hopper angle from the horizontal in degrees, 0 = flat silo")
+  c.add_option(
+       "--radius", radius,
+       in_range("Orifice radius R, the orifice is |x| < R (default 1cm)", "orifice_radius_cm"))
       ->group("Silo");
-  c.add_option("--gap", gap, "Plate gap (default 1.10d)")->group("Silo");
-  c.add_option("--wall-friction", wall_friction, "Bead-plate friction mu_w (default 0.23)")
+  c.add_option(
+       "--beta", beta,
+       in_range("Hopper angle from the horizontal in degrees, 0 = flat silo", "hopper_angle_deg"))
       ->group("Silo");
-  c.add_option("--diameter", diameter, "Bead diameter d (default 0.1cm)")->group("Beads");
-  c.add_option("--density", density, "Bead density in g/cm^3 (default 7.52)")->group("Beads");
-  c.add_option("--friction", friction, "Bead-bead and bead-wall friction mu (default 0.25)")
+  c.add_option("--gap", gap, in_range("Plate gap (default 1.10d)", "gap_over_d"))->group("Silo");
+  c.add_option("--wall-friction", wall_friction,
+               in_range("Bead-plate friction mu_w (default 0.23)", "plate_friction"))
+      ->group("Silo");
+  c.add_option("--diameter", diameter, in_range("Bead diameter d (default 0.1cm)", "diameter_cm"))
       ->group("Beads");
-  c.add_option("--stiffness", stiffness, "Normal stiffness k_n in g/s^2 (default 1.94e6)")
+  c.add_option("--density", density,
+               in_range("Bead density in g/cm^3 (default 7.52)", "density_g_cm3"))
       ->group("Beads");
-  c.add_option("--restitution", restitution, "Bead-bead restitution e_n (default 0.9)")
+  c.add_option("--friction", friction,
+               in_range("Bead-bead and bead-wall friction mu (default 0.25)", "friction"))
       ->group("Beads");
-  c.add_option("--stiffness-ratio", stiffness_ratio, "k_s/k_n (default 2/7)")->group("Beads");
-  c.add_option("--damping-ratio", damping_ratio, "gamma_n/gamma_s (default 3)")->group("Beads");
-  c.add_option("--beads", beads, "Number of beads in the fill (default 120000)")->group("Fill");
-  c.add_option("--fill-height", fill_height, "Fill every lattice site up to this height instead")
+  c.add_option("--stiffness", stiffness,
+               in_range("Normal stiffness k_n in g/s^2 (default 1.94e6)", "normal_stiffness_g_s2"))
+      ->group("Beads");
+  c.add_option("--restitution", restitution,
+               in_range("Bead-bead restitution e_n (default 0.9)", "restitution"))
+      ->group("Beads");
+  c.add_option("--stiffness-ratio", stiffness_ratio,
+               in_range("k_s/k_n (default 2/7)", "tangential_stiffness_ratio"))
+      ->group("Beads");
+  c.add_option("--damping-ratio", damping_ratio,
+               in_range("gamma_n/gamma_s (default 3)", "damping_ratio"))
+      ->group("Beads");
+  c.add_option("--beads", beads,
+               in_range("Number of beads in the fill (default 120000)", "bead_count"))
+      ->group("Fill");
+  c.add_option("--fill-height", fill_height,
+               in_range("Fill every lattice site up to this height instead", "fill_height_cm"))
       ->group("Fill");
   c.add_option("--seed", seed, "Random seed of the initial velocities and reinjection")
       ->group("Fill");
   c.add_flag("--reinject", reinject, "Put beads that fall out back on top (steady state)")
       ->group("Protocol");
-  c.add_option("--settle-energy", settle_energy,
-               "Settled when the kinetic energy per bead falls below this, in erg (default 1e-7)")
+  c.add_option(
+       "--settle-energy", settle_energy,
+       in_range("Settled when the kinetic energy per bead falls below this, in erg (default 1e-7)",
+                "settle_energy_per_bead_erg"))
       ->group("Protocol");
-  c.add_option("--settle-time", settle_time, "Longest settling time (default 1s)")
+  c.add_option("--settle-time", settle_time,
+               in_range("Longest settling time (default 1s)", "settle_max_time_s"))
       ->group("Protocol");
-  c.add_option("--max-time", max_time, "Longest discharge after the opening (default 30s)")
+  c.add_option(
+       "--max-time", max_time,
+       in_range("Longest discharge after the opening (default 30s)", "max_discharge_time_s"))
       ->group("Protocol");
   c.add_option("--clog-time", clog_time,
-               "Clogged when no bead crosses the exit for this long (default 0.5s)")
+               in_range("Clogged when no bead crosses the exit for this long (default 0.5s)",
+                        "clog_time_s"))
       ->group("Protocol");
-  c.add_option("--removal-depth", removal_depth, "Beads below -depth leave (default 20d)")
+  c.add_option("--removal-depth", removal_depth,
+               in_range("Beads below -depth leave (default 20d)", "removal_depth_over_d"))
       ->group("Protocol");
-  c.add_option("--blocks", blocks, "Flow-rate blocks averaged into Q (default 64)")
+  c.add_option("--blocks", blocks,
+               in_range("Flow-rate blocks averaged into Q (default 64)", "blocks"))
       ->group("Flow rate");
-  c.add_option("--block-size", block_size, "Beads per flow-rate block (default 80)")
+  c.add_option("--block-size", block_size,
+               in_range("Beads per flow-rate block (default 80)", "beads_per_block"))
       ->group("Flow rate");
-  c.add_option("--skip-blocks", skip_blocks, "Transient blocks skipped (default 5)")
+  c.add_option("--skip-blocks", skip_blocks,
+               in_range("Transient blocks skipped (default 5)", "skip_blocks"))
       ->group("Flow rate");
-  c.add_option("--profile-bins", profile_bins, "Bins of v_z(x), v_x(x) across the orifice (20)")
+  c.add_option("--profile-bins", profile_bins,
+               in_range("Bins of v_z(x), v_x(x) across the orifice (20)", "profile_bins"))
       ->group("Profiles");
   c.add_option("--frame-interval", frame_interval,
-               "Time between solid-fraction frames at the exit line (default 1ms)")
+               in_range("Time between solid-fraction frames at the exit line (default 1ms)",
+                        "frame_interval_s"))
       ->group("Profiles");
-  c.add_option("--snapshot-every", snapshot_every,
-               "Write an OVITO-readable LAMMPS dump this often during the discharge (e.g. 0.05s)")
+  c.add_option(
+       "--snapshot-every", snapshot_every,
+       in_range("Write an OVITO-readable LAMMPS dump this often during the discharge (e.g. 0.05s)",
+                "snapshot_every_s"))
       ->group("Snapshots");
   c.add_option("--snapshot-dir", snapshot_dir, "Folder for the snapshots and walls.vtk")
       ->group("Snapshots");
-  c.add_option("--dt", dt, "Time step (default t_c/50)")->group("Numerics");
-  c.add_option("--skin", skin, "Neighbour-list skin (default 0.15d)")->group("Numerics");
-  c.add_option("--max-overlap", max_overlap, "Overlap that counts as a failure (default 0.1d)")
+  c.add_option("--dt", dt, in_range("Time step (default t_c/50)", "time_step_s"))
+      ->group("Numerics");
+  c.add_option("--skin", skin, in_range("Neighbour-list skin (default 0.15d)", "skin_over_d"))
+      ->group("Numerics");
+  c.add_option("--max-overlap", max_overlap,
+               in_range("Overlap that counts as a failure (default 0.1d)", "max_overlap_over_d"))
       ->group("Numerics");
 }
 
@@ -142,8 +187,15 @@ protocol::DischargeSpec RunOptions::resolve() const {
   spec.simulation.seed = seed;
   spec.fill.seed = seed;
   spec.fill.bead_count = beads;
-  if (!fill_height.empty())
+  if (!fill_height.empty()) {
     spec.fill.fill_height_cm = parse_length(fill_height, "--fill-height").cm(d);
+    if (!(spec.fill.fill_height_cm > 0.0)) {
+      throw UsageError(
+          "--fill-height: fill_height_cm must be positive (leave it out to fill by "
+          "--beads), got " +
+          fill_height);
+    }
+  }
   num(settle_energy, "--settle-energy", spec.settle.kinetic_energy_per_bead_erg);
   if (!settle_time.empty()) spec.settle.max_time_s = parse_time_s(settle_time, "--settle-time");
   if (!max_time.empty()) spec.limits.max_time_s = parse_time_s(max_time, "--max-time");

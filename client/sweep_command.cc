@@ -124,6 +124,8 @@ int sweep_command(Remote& remote, const RunOptions& base, const SweepOptions& o,
   } else {
     std::printf("sweep %s: %d jobs (%s .. %s)\n", sweep.sweep_id().c_str(), sweep.job_ids_size(),
                 sweep.job_ids(0).c_str(), sweep.job_ids(sweep.job_ids_size() - 1).c_str());
+    if (!o.watch)
+      std::printf("follow it with: siloflow watch --sweep %s\n", sweep.sweep_id().c_str());
   }
   if (!o.watch) return 0;
   return watch_sweep_command(remote, sweep.sweep_id(), o.json);

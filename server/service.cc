@@ -8,6 +8,7 @@
 #include <mutex>
 #include <random>
 
+#include "core/protocol/parameter_limits.h"
 #include "wire/cross_run_analysis.h"
 #include "wire/job_key.h"
 #include "wire/spec_convert.h"
@@ -30,24 +31,32 @@ std::string random_id() {
   return buf;
 }
 
+// The most jobs one sweep may create.
+constexpr int kMaxSweepJobs = 10000;
+
 grpc::Status invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
 }
 
 // Validates the spec as the engine would; the message names the field, the range and the value.
+// Every check is bounded (the limits come first: protocol/parameter_limits.h), and the cost, in
+// bead-steps, covers every way of asking for work: a bead count or a fill height, long settling
+// or discharge times, a small time step.
 grpc::Status check_spec(const v1::JobSpec& spec, const ServiceConfig& config) {
-  const auto ds = wire::to_discharge_spec(spec);
-  const auto errors = protocol::validate(ds);
+  const auto errors = wire::validate(spec);
   if (!errors.empty()) return invalid(errors.front().message());
-  if (spec.has_threads() && (spec.threads() < 1 || spec.threads() > 256)) {
-    return invalid("threads must be in [1, 256], got " + std::to_string(spec.threads()));
-  }
-  const double bead_seconds = static_cast<double>(ds.fill.bead_count) * ds.limits.max_time_s;
-  if (ds.fill.fill_height_cm <= 0.0 && bead_seconds > config.max_bead_seconds) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        "bead_count x max_discharge_time_s = " + std::to_string(bead_seconds) +
-                            " bead-seconds exceeds this server's limit of " +
-                            std::to_string(config.max_bead_seconds));
+  const auto ds = wire::to_discharge_spec(spec);
+  const double beads = static_cast<double>(protocol::bead_count_bound(ds));
+  const double steps =
+      (ds.settle.max_time_s + ds.limits.max_time_s) / dem::resolved_time_step_s(ds.simulation);
+  if (beads * steps > config.max_bead_steps) {
+    char message[320];
+    std::snprintf(message, sizeof message,
+                  "the job asks for up to %.3g bead-steps (%.0f beads x (settle_max_time_s + "
+                  "max_discharge_time_s) / time_step_s = %.3g steps), more than this server's "
+                  "limit of %.3g",
+                  beads * steps, beads, steps, config.max_bead_steps);
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, message);
   }
   return grpc::Status::OK;
 }
@@ -148,10 +157,14 @@ SiloflowState::~SiloflowState() {
   executor_.reset();
 }
 
-std::int64_t SiloflowState::now_ms() const {
+std::int64_t system_clock_ms() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
+}
+
+std::int64_t SiloflowState::now_ms() const {
+  return config_.clock_ms();
 }
 
 v1::Job SiloflowState::to_proto(const storage::JobRow& row) {
@@ -313,6 +326,23 @@ grpc::ServerUnaryReactor* ClientService::Submit(grpc::CallbackServerContext* ctx
 grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext* ctx,
                                                      const v1::SweepRequest* req, v1::Sweep* resp) {
   SILOFLOW_AUTHORIZE(false);
+  // The product's size first, in floating point (1e9 points must not be built to be refused).
+  double points = 1.0;
+  for (int n : {req->hopper_angle_deg_size(), req->orifice_radius_cm_size(), req->gap_over_d_size(),
+                req->plate_friction_size(), req->seeds_size()}) {
+    points *= std::max(1, n);
+  }
+  if (points > kMaxSweepJobs) {
+    char message[200];
+    std::snprintf(message, sizeof message,
+                  "a sweep of %d x %d x %d x %d x %d = %.0f jobs is more than %d; split it",
+                  std::max(1, req->hopper_angle_deg_size()),
+                  std::max(1, req->orifice_radius_cm_size()), std::max(1, req->gap_over_d_size()),
+                  std::max(1, req->plate_friction_size()), std::max(1, req->seeds_size()), points,
+                  kMaxSweepJobs);
+    reactor->Finish(invalid(message));
+    return reactor;
+  }
   // The Cartesian product; an empty list keeps the base value.
   auto values = [](const google::protobuf::RepeatedField<double>& list) {
     return list.empty() ? std::vector<std::optional<double>>{std::nullopt}
@@ -339,11 +369,6 @@ grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext
       }
     }
   }
-  if (specs.size() > 10000) {
-    reactor->Finish(invalid("a sweep of " + std::to_string(specs.size()) +
-                            " jobs is more than 10000; split it"));
-    return reactor;
-  }
   for (const auto& spec : specs) {
     if (const auto status = check_spec(spec, s_.config()); !status.ok()) {
       reactor->Finish(status);  // nothing is written: the whole sweep is refused
@@ -351,6 +376,16 @@ grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext
     }
   }
   s_.executor().post([this, req, resp, reactor, who, specs] {
+    // A sweep counts against its owner's queue like its jobs one by one would.
+    const int queued = s_.queue().queued_count(who.user);
+    if (queued + static_cast<int>(specs.size()) > s_.config().max_queued_per_owner) {
+      reactor->Finish(
+          grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                       who.user + " has " + std::to_string(queued) + " jobs queued; this sweep's " +
+                           std::to_string(specs.size()) + " more would pass the limit of " +
+                           std::to_string(s_.config().max_queued_per_owner)));
+      return;
+    }
     const std::string sweep_id =
         "s" + wire::fingerprint(who.user + "|" + req->request_id()).substr(0, 12);
     std::vector<storage::NewJob> jobs;
@@ -627,6 +662,15 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
     } else if (c.has_checkpoint()) {
       const auto& cp = c.checkpoint();
       q.save_checkpoint(c.lease().lease_id(), {cp.state(), cp.step(), cp.sim_time_s()});
+    } else if (c.has_given_back() ||
+               (c.has_report() && c.report().discharge().ended_by() == "cancelled")) {
+      // A worker that stopped: only a user's cancel ends a job as cancelled, and an incomplete
+      // run is never stored (a worker before given_back reported its stop as a cancelled run).
+      const std::string why = c.has_given_back() ? c.given_back() : "its worker stopped";
+      if (q.give_back(c.lease().lease_id(), why + "; requeued")) {
+        s_.publish_state(*q.get(job->id));
+        s_.serve_polls(false);  // an idle worker may take it at once
+      }
     } else if (c.has_report()) {
       const std::string& ended_by = c.report().discharge().ended_by();
       if (q.finish(c.lease().lease_id(), storage::job_state_of_run(ended_by), &c.report(),

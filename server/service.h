@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -18,18 +19,31 @@
 
 namespace siloflow::server {
 
+// Milliseconds since the epoch, from the system clock: the scheduler's clock unless a test gives
+// its own.
+std::int64_t system_clock_ms();
+
 struct ServiceConfig {
   std::int64_t sync_interval_ms = 500;  // a worker's next Synchronize is due within this
   std::int64_t lease_grace_ms = 2000;   // missed by more than this: the lease expires
   std::int64_t long_poll_ms = 2000;     // an idle worker's Synchronize waits this for work
   int max_attempts = 3;                 // leases before a job fails
   int max_queued_per_owner = 1000;
-  double max_bead_seconds = 120000.0 * 60.0;  // beads × simulated time of one job
+  // The most work one job may ask for: beads × steps (settling and discharge at their time
+  // limits). Twice a default paper-scale run (1.2e5 beads, 31 s at t_c/50: 1.9e12).
+  double max_bead_steps = 4e12;
+  // The clock of leases and long polls: expiry, requeueing and poll deadlines read only this, so
+  // a fault test drives them with a fake clock instead of waiting.
+  std::function<std::int64_t()> clock_ms = system_clock_ms;
 };
 
 class WatchReactor;
 class SyncPoll;
 
+// The scheduler behind the reactors: the store, the queue, the leases, the watchers and the
+// workers' long polls. Everything here runs on the executor's thread (reactors post to it and
+// finish from it); time comes only from config.clock_ms, so the lease rules of the job life cycle
+// (storage/job_state.h) can be driven by a test's clock.
 class SiloflowState {
  public:
   SiloflowState(const std::string& db_path, TokenTable tokens, ServiceConfig config);

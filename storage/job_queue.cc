@@ -207,6 +207,18 @@ bool JobQueue::finish(const std::string& lease_id, JobState state, const v1::Run
   return true;
 }
 
+bool JobQueue::give_back(const std::string& lease_id, const std::string& message) {
+  Transaction t(db_);
+  const auto job = find("lease_id = ?1 AND state IN " + sql_list(kActiveStates), lease_id);
+  if (!job) return false;
+  Statement s(db_.handle(), "UPDATE jobs SET state = " + sql_name(v1::JOB_STATE_QUEUED) +
+                                ", attempts = MAX(attempts - 1, 0), message = ?1, lease_id = '', "
+                                "worker_id = '', updated_at = ?2 WHERE id = ?3");
+  s.bind(1, message).bind(2, utc_now()).bind(3, job->id).run();
+  t.commit();
+  return true;
+}
+
 std::optional<JobRow> JobQueue::cancel(std::int64_t job_id) {
   Transaction t(db_);
   auto job = get(job_id);

@@ -85,6 +85,9 @@ class JobQueue {
   // `state` must be terminal.
   bool finish(const std::string& lease_id, JobState state, const v1::RunReport* report,
               const std::string& message);
+  // A worker that stops gives its lease back: the job is queued again with its checkpoint, and
+  // the attempt does not count. False (nothing written) if the lease is no longer the job's.
+  bool give_back(const std::string& lease_id, const std::string& message);
   std::optional<JobRow> cancel(std::int64_t job_id);
   // Kept only while the lease is the job's and the job runs; false (nothing written) otherwise.
   // A job that ends, however it ends, drops its checkpoint.

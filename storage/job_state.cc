@@ -64,9 +64,7 @@ std::string sql_list(std::initializer_list<JobState> states) {
 }
 
 JobState job_state_of_run(std::string_view ended_by) {
-  if (ended_by == "clogged") return v1::JOB_STATE_CLOGGED;
-  if (ended_by == "cancelled") return v1::JOB_STATE_CANCELLED;
-  return v1::JOB_STATE_SUCCEEDED;
+  return ended_by == "clogged" ? v1::JOB_STATE_CLOGGED : v1::JOB_STATE_SUCCEEDED;
 }
 
 }  // namespace siloflow::storage

@@ -4,6 +4,7 @@
 //   queued ──lease──▶ leased ──first progress──▶ running ──report──▶ succeeded | clogged
 //     ▲                 │                          │      ──failure─▶ failed
 //     └─ lost lease ────┴──────────────────────────┘      (too many lost leases: failed)
+//   leased | running ──the worker stops and gives the lease back──▶ queued (no attempt spent)
 //   any state that is not terminal ──cancel (owner or admin)──▶ cancelled
 //
 // Terminal states never change again; a job's run is stored in the transaction that ends it.
@@ -38,7 +39,8 @@ inline constexpr std::initializer_list<JobState> kActiveStates = {v1::JOB_STATE_
 
 // How a job ends with its run, from the run report's discharge.ended_by: an arch that stopped the
 // flow is a clogged job; a measured, emptied or timed-out discharge a succeeded one (its state
-// column says which); a run its user cancelled a cancelled one.
+// column says which). A run that ended "cancelled" is not a job's end: its worker stopped, and the
+// job goes back to the queue (JobQueue::give_back); only a user's cancel makes a job cancelled.
 JobState job_state_of_run(std::string_view ended_by);
 
 }  // namespace siloflow::storage

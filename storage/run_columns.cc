@@ -45,16 +45,19 @@ const std::string& run_column_list() {
   return list;
 }
 
-void ensure_run_columns(Database& db) {
+bool ensure_run_columns(Database& db) {
   std::set<std::string> have;
   Statement info(db.handle(), "PRAGMA table_info(runs)");
   while (info.step()) have.insert(info.text(1));
+  bool added = false;
   for (Column c : run_columns()) {
     if (have.count(c->name())) continue;
     std::string sql = "ALTER TABLE runs ADD COLUMN " + c->name() + " " + sql_type(c);
     if (!c->has_presence()) sql += std::string(" NOT NULL DEFAULT ") + zero_of(c);
     db.exec(sql);
+    added = true;
   }
+  return added;
 }
 
 bool column_set(const v1::RunSummary& row, Column c) {

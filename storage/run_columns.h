@@ -2,7 +2,7 @@
 // order: one list for the SQL schema, the inserts and reads, `siloflow runs --json` and `--csv`,
 // the exports and the Python client's rows. A field added to RunSummary becomes a column of an
 // existing store the next time it is opened (ensure_run_columns), nullable when the field is
-// `optional`, else with the type's zero as its default.
+// `optional`, else with the type's zero as its default, and filled from each run's report.
 #pragma once
 
 #include <google/protobuf/descriptor.h>
@@ -22,8 +22,8 @@ const std::vector<Column>& run_columns();
 // "run_id, job_key, created_at, ...", for SELECT.
 const std::string& run_column_list();
 
-// Adds to the runs table the columns RunSummary has and the table lacks.
-void ensure_run_columns(Database& db);
+// Adds to the runs table the columns RunSummary has and the table lacks; true if it added any.
+bool ensure_run_columns(Database& db);
 
 // One column of a row: bound at `index`, read from result column `col`. An unset optional binds
 // NULL, and NULL reads back as unset.

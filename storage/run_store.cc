@@ -175,34 +175,49 @@ void RunStore::migrate() {
     db_.exec(kMigrations[v]);
     if (v + 1 == 4) move_reports_into_messages();
   }
-  ensure_run_columns(db_);
+  // A field added to RunSummary since this store was written: its column, filled from the reports.
+  if (ensure_run_columns(db_)) {
+    rederive_rows("report", [](const Statement& s, int column) {
+      v1::RunReport report;
+      if (!report.ParseFromString(s.blob(column))) throw StoreError("an unreadable report");
+      return report;
+    });
+  }
   db_.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   t.commit();
 }
 
+void RunStore::rederive_rows(const std::string& report_column, const ReportReader& read_report) {
+  std::vector<std::pair<v1::RunSummary, std::optional<v1::RunReport>>> rows;
+  {
+    Statement s(db_.handle(), "SELECT " + run_column_list() + ", " + report_column + " FROM runs");
+    const int column = static_cast<int>(run_columns().size());
+    while (s.step()) {
+      std::optional<v1::RunReport> report;
+      try {
+        report = read_report(s, column);
+      } catch (const StoreError&) {
+        // A report that cannot be read keeps its row as it was: the run stays listed.
+      }
+      rows.emplace_back(read_row(s), std::move(report));
+    }
+  }
+  for (const auto& [old_row, report] : rows) {
+    if (!report) continue;
+    v1::RunSummary row = summary_of(*report);
+    row.set_run_id(old_row.run_id());
+    row.set_job_key(old_row.job_key());
+    row.set_created_at(old_row.created_at());
+    row.set_owner(old_row.owner());
+    rewrite_row(db_, row, *report);
+  }
+}
+
 void RunStore::move_reports_into_messages() {
   ensure_run_columns(db_);
-  std::vector<std::pair<v1::RunSummary, std::string>> legacy;
-  {
-    Statement s(db_.handle(), "SELECT " + run_column_list() + ", result_json FROM runs");
-    const int json_column = static_cast<int>(run_columns().size());
-    while (s.step()) legacy.emplace_back(read_row(s), s.text(json_column));
-  }
-  for (auto& [old_row, json] : legacy) {
-    v1::RunReport report;
-    v1::RunSummary row = old_row;
-    try {
-      report = report_from_legacy_json(json);
-      row = summary_of(report);
-      row.set_run_id(old_row.run_id());
-      row.set_job_key(old_row.job_key());
-      row.set_created_at(old_row.created_at());
-      row.set_owner(old_row.owner());
-    } catch (const StoreError&) {
-      // A report that cannot be read keeps its row as it was: the run stays listed and queried.
-    }
-    rewrite_row(db_, row, report);
-  }
+  rederive_rows("result_json", [](const Statement& s, int column) {
+    return report_from_legacy_json(s.text(column));
+  });
   db_.exec("ALTER TABLE runs DROP COLUMN parameters_json");
   db_.exec("ALTER TABLE runs DROP COLUMN result_json");
 }

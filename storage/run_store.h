@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +41,10 @@ class RunStore {
  private:
   void migrate();
   void move_reports_into_messages();  // schema 3 → 4
+  // Every row derived again from its report (read from `report_column` of the row's SELECT),
+  // keeping what only the store knows: run_id, job_key, owner, created_at.
+  using ReportReader = std::function<v1::RunReport(const Statement&, int column)>;
+  void rederive_rows(const std::string& report_column, const ReportReader& read_report);
   Database db_;
 };
 

@@ -18,10 +18,13 @@ add_executable(unit_tests
   unit/job_queue_test.cc
   unit/cli_errors_test.cc
   unit/cli_query_test.cc
+  unit/scheduler_test.cc
+  unit/spec_limits_test.cc
 )
-target_link_libraries(unit_tests PRIVATE siloflow_cli_core GTest::gtest_main)
+target_link_libraries(unit_tests PRIVATE siloflow_cli_core siloflow_server GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>"
-  SILOFLOW_UNITS_CASES="${CMAKE_CURRENT_SOURCE_DIR}/unit/units_cases.json")
+  SILOFLOW_UNITS_CASES="${CMAKE_CURRENT_SOURCE_DIR}/unit/units_cases.json"
+  SILOFLOW_PROTO_FILE="${PROJECT_SOURCE_DIR}/proto/siloflow/v1/siloflow.proto")
 add_dependencies(unit_tests siloflow)
 siloflow_warnings(unit_tests)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

@@ -62,7 +62,6 @@ v1::Fluctuations to_fluctuations(const protocol::DischargeResult& r) {
 v1::JobSpec resolved_parameters(const protocol::DischargeSpec& spec) {
   v1::JobSpec p = to_job_spec(spec, 0);
   p.set_time_step_s(dem::resolved_time_step_s(spec.simulation));
-  if (spec.fill.fill_height_cm > 0.0) p.set_bead_count(0);  // the height decides the count
   return p;
 }
 

@@ -42,6 +42,22 @@ protocol::DischargeSpec to_discharge_spec(const v1::JobSpec& j) {
   return s;
 }
 
+std::vector<dem::ParameterError> validate(const v1::JobSpec& j) {
+  std::vector<dem::ParameterError> errors;
+  // (0, inf) is refused as the field's own range would be; the limits then say how far.
+  auto positive_if_given = [&](bool has, const char* field, double v, const char* unit) {
+    if (has && !(v > 0.0)) errors.push_back({field, std::string("(0, inf) ") + unit, v});
+  };
+  positive_if_given(j.has_time_step_s(), "time_step_s", j.time_step_s(), "s (unset: t_c/50)");
+  positive_if_given(j.has_fill_height_cm(), "fill_height_cm", j.fill_height_cm(),
+                    "cm (unset: fill by bead_count)");
+  if (j.has_threads() && (j.threads() < 1 || j.threads() > 256)) {
+    errors.push_back({"threads", "[1, 256]", double(j.threads())});
+  }
+  if (!errors.empty()) return errors;
+  return protocol::validate(to_discharge_spec(j));
+}
+
 v1::JobSpec to_job_spec(const protocol::DischargeSpec& s, int threads) {
   v1::JobSpec j;
   const auto& m = s.simulation.material;
@@ -59,8 +75,12 @@ v1::JobSpec to_job_spec(const protocol::DischargeSpec& s, int threads) {
   j.set_friction(m.friction);
   j.set_tangential_stiffness_ratio(m.tangential_stiffness_ratio);
   j.set_damping_ratio(m.damping_ratio);
-  j.set_bead_count(s.fill.bead_count);
-  j.set_fill_height_cm(s.fill.fill_height_cm);
+  // A fill is by count or by height: the one not used stays unset.
+  if (s.fill.fill_height_cm != 0.0) {
+    j.set_fill_height_cm(s.fill.fill_height_cm);
+  } else {
+    j.set_bead_count(s.fill.bead_count);
+  }
   j.set_seed(s.simulation.seed);
   j.set_reinject(n.reinject);
   if (n.time_step_s > 0.0) j.set_time_step_s(n.time_step_s);

@@ -3,10 +3,18 @@
 // server.
 #pragma once
 
+#include <vector>
 #include "core/protocol/discharge_spec.h"
+
 #include "siloflow/v1/siloflow.pb.h"
 
 namespace siloflow::wire {
+
+// What a JobSpec may not say that a DischargeSpec cannot tell apart: a time step or a fill
+// height given as 0, negative or NaN (unset means the default; the core reads 0 as "derive it"),
+// and threads outside [1, 256]. Then every rule of protocol::validate on the converted spec.
+// Empty when the spec is valid.
+std::vector<dem::ParameterError> validate(const v1::JobSpec& spec);
 
 protocol::DischargeSpec to_discharge_spec(const v1::JobSpec& spec);
 // threads = 0 leaves the choice to the worker.

@@ -34,6 +34,7 @@ struct Connection {
   std::unique_ptr<v1::SiloflowWorker::Stub> stub;
   std::string token;
   double checkpoint_interval_s = 60.0;  // wall-clock; 0: never
+  std::string worker_id;
   void authorize(grpc::ClientContext& ctx) const {
     ctx.AddMetadata("authorization", "Bearer " + token);
   }
@@ -46,8 +47,10 @@ class JobRunner : public protocol::DischargeObserver {
       : conn_(c), ex_(std::move(ex)), threads_(threads) {
     thread_ = std::thread([this] { run(); });
   }
+  // A worker that stops lets its runs see g_stopping (checkpoint, give the lease back); anything
+  // else that ends a runner early cancels it.
   ~JobRunner() {
-    cancel();
+    if (!g_stopping) cancel();
     thread_.join();
   }
   void cancel() { cancelled_ = true; }
@@ -94,6 +97,7 @@ class JobRunner : public protocol::DischargeObserver {
   }
   bool cancel_requested() override { return cancelled_ || g_stopping; }
   bool checkpoint_due() override {
+    if (stopping()) return true;  // the last checkpoint before the lease goes back
     if (conn_.checkpoint_interval_s <= 0.0) return false;
     return std::chrono::steady_clock::now() - last_checkpoint_ >=
            std::chrono::duration<double>(conn_.checkpoint_interval_s);
@@ -167,9 +171,17 @@ class JobRunner : public protocol::DischargeObserver {
         spdlog::warn("job {}: {}; starting from the beginning", ex_.lease().job_id(), e.what());
         result = protocol::run_discharge(spec, threads, this);
       }
-      *last.mutable_report() = wire::to_run_report(spec, result);
-      spdlog::info("job {}: {} (Q = {:.0f} beads/s)", ex_.lease().job_id(),
-                   protocol::to_string(result.end), result.flow.mean_beads_per_s);
+      if (result.end == protocol::DischargeEnd::kCancelled && stopping()) {
+        // Told to stop, not cancelled: the lease goes back and the job resumes elsewhere from
+        // the checkpoint just sent. No result: the run is not finished.
+        last.set_given_back("worker " + conn_.worker_id + " stopped");
+        spdlog::info("job {}: stopped at step {}; giving its lease back", ex_.lease().job_id(),
+                     result.steps);
+      } else {
+        *last.mutable_report() = wire::to_run_report(spec, result);
+        spdlog::info("job {}: {} (Q = {:.0f} beads/s)", ex_.lease().job_id(),
+                     protocol::to_string(result.end), result.flow.mean_beads_per_s);
+      }
     } catch (const std::exception& e) {
       last.set_failure(e.what());
       spdlog::error("job {}: failed: {}", ex_.lease().job_id(), e.what());
@@ -178,6 +190,9 @@ class JobRunner : public protocol::DischargeObserver {
     close_stream();
     done_ = true;
   }
+
+  // SIGTERM or SIGINT reached the worker, and the server has not cancelled the job.
+  bool stopping() const { return g_stopping && !cancelled_; }
 
   const Connection& conn_;
   v1::Execute ex_;
@@ -229,6 +244,7 @@ int main(int argc, char** argv) {
     gethostname(host, sizeof host - 1);
     worker_id = std::string(host) + "-" + std::to_string(getpid());
   }
+  conn.worker_id = worker_id;
   conn.token = read_token(token_file);
   if (conn.token.empty()) {
     std::fprintf(stderr, "siloflow-worker: no token: give --token-file or set SILOFLOW_TOKEN\n");
@@ -293,6 +309,6 @@ int main(int argc, char** argv) {
     }
   }
   spdlog::info("siloflow-worker {} stopping", worker_id);
-  running.clear();  // each runner is cancelled and joined
+  running.clear();  // each runner checkpoints, gives its lease back and is joined
   return 0;
 }

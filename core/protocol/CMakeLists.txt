@@ -1,5 +1,6 @@
 # The run protocol (fill, settle, open, discharge, measure) shared by every front end.
 add_library(siloflow_protocol
+  parameter_limits.cc
   discharge_spec.cc
   discharge.cc
 )

@@ -246,6 +246,12 @@ class Discharge {
       offer_checkpoint();
       end = discharge_chunk(snapshots);
     }
+    if (*end == DischargeEnd::kCancelled) {
+      // The state now is the next chunk's start: a last checkpoint here loses nothing of a run
+      // that is stopped, not cancelled (a worker told to stop resumes it elsewhere).
+      st_.snapshots_written = snapshots.written();
+      offer_checkpoint();
+    }
     result_.end = *end;
     return finish(snapshots);
   }

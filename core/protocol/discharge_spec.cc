@@ -1,10 +1,20 @@
 #include "core/protocol/discharge_spec.h"
 
 #include <cmath>
+#include <sstream>
 #include <string>
+
+#include "core/protocol/parameter_limits.h"
 
 namespace siloflow::protocol {
 namespace {
+
+std::string number(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
 
 void require_positive(std::vector<dem::ParameterError>& errors, const std::string& field, double v,
                       const std::string& unit) {
@@ -14,10 +24,22 @@ void require_positive(std::vector<dem::ParameterError>& errors, const std::strin
 }  // namespace
 
 std::vector<dem::ParameterError> validate(const DischargeSpec& spec) {
+  // Every parameter in its finite range first: the rules below relate parameters and may loop
+  // over the silo (beads_to_cover_orifice), which only a bounded spec keeps short.
+  if (auto errors = check_limits(spec); !errors.empty()) return errors;
   auto errors = dem::validate(spec.simulation);
+  // The engine takes any orifice (a narrow one is a test of its edges); a run through one that no
+  // bead fits through measures nothing.
+  const double d = spec.simulation.material.diameter_cm;
+  if (errors.empty() && spec.simulation.silo.orifice_radius_cm < 0.5 * d) {
+    errors.push_back({"orifice_radius_cm",
+                      "[" + number(0.5 * d) +
+                          ", W/2) cm (an orifice narrower than a "
+                          "bead passes none)",
+                      spec.simulation.silo.orifice_radius_cm});
+  }
   const auto& fill = spec.fill;
-  if (fill.fill_height_cm > 0.0) {
-    const double d = spec.simulation.material.diameter_cm;
+  if (fill.fill_height_cm != 0.0) {
     if (fill.fill_height_cm < 2.0 * d) {
       errors.push_back({"fill_height_cm",
                         "[" + std::to_string(2.0 * d) +

@@ -125,6 +125,22 @@ class PythonClientTest(unittest.TestCase):
             self.lab.submit(radius="-1cm", **TINY)
         self.assertIn("orifice_radius", str(refused.exception))
         self.assertEqual(refused.exception.code.name, "INVALID_ARGUMENT")
+        # Hostile values: refused, by the client (a value that is not a finite number) or by the
+        # server (a finite value outside its field's range), each naming what it refuses.
+        for name, value, field in (("width", 1e300, "width_cm"),
+                                   ("fill_height", float("nan"), "fill_height"),
+                                   ("dt", 0, "time_step_s"),
+                                   ("blocks", 2**31 - 1, "blocks"),
+                                   ("settle_energy_per_bead_erg", 5e-324,
+                                    "settle_energy_per_bead_erg"),
+                                   ("clog_time", "1e300s", "clog_time_s")):
+            with self.subTest(name=name, value=value):
+                with self.assertRaises((siloflow.SiloflowError, siloflow.UnitError)) as bad:
+                    self.lab.submit(**{**TINY, name: value})
+                self.assertIn(field, str(bad.exception))
+                if isinstance(bad.exception, siloflow.SiloflowError):
+                    self.assertEqual(bad.exception.code.name, "INVALID_ARGUMENT")
+        self.assertEqual(self.lab.jobs(state="queued"), [], "nothing refused was queued")
         with self.assertRaises(siloflow.UnitError) as unit:
             self.lab.submit(radius="1furlong")
         self.assertIn("radius", str(unit.exception))

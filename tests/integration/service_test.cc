@@ -10,6 +10,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -160,6 +161,8 @@ class Cluster : public ::testing::Test {
                            siloflow::v1::Job* job) {
     grpc::ClientContext ctx;
     if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+    // Every request gets an answer: a check that spun would come back DEADLINE_EXCEEDED.
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
     return stub_->Submit(&ctx, req, job);
   }
   siloflow::v1::Job get(const std::string& id) {
@@ -331,6 +334,41 @@ TEST_F(Cluster, SweepCreatesTheProductAndFinishesWithItsRuns) {
   EXPECT_EQ(fit.groups_size(), 0);
 }
 
+// A sweep's size is known from its lists: a million points are refused with the numbers before
+// one spec is built, and a sweep counts against its owner's queue limit like single submits.
+TEST_F(Cluster, SweepsAreSizedFirstAndCountAgainstTheQueueLimit) {
+  kill(server_, SIGTERM);
+  ASSERT_EQ(wait_exit(server_, 10s), 0);
+  address_.clear();
+  start_server({"--max-queued", "3"});
+  auto sweep = [&](int radii, int betas, const std::string& request_id) {
+    grpc::ClientContext ctx;
+    ctx.AddMetadata("authorization", "Bearer tok-ana");
+    ctx.set_deadline(std::chrono::system_clock::now() + 10s);
+    siloflow::v1::SweepRequest req;
+    req.set_request_id(request_id);
+    *req.mutable_base() = tiny();
+    for (int i = 0; i < radii; ++i) req.add_orifice_radius_cm(0.3 + 0.001 * i);
+    for (int i = 0; i < betas; ++i) req.add_hopper_angle_deg(0.01 * i);
+    siloflow::v1::Sweep out;
+    return stub_->SubmitSweep(&ctx, req, &out);
+  };
+  const auto huge = sweep(1000, 1000, "huge");
+  EXPECT_EQ(huge.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(huge.error_message(),
+            "a sweep of 1000 x 1000 x 1 x 1 x 1 = 1000000 jobs is more than 10000; split it");
+  const auto over = sweep(4, 1, "four");
+  EXPECT_EQ(over.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << over.error_message();
+  EXPECT_NE(over.error_message().find("limit of 3"), std::string::npos) << over.error_message();
+  EXPECT_TRUE(sweep(3, 1, "three").ok());
+  siloflow::v1::SubmitRequest one;
+  *one.mutable_spec() = tiny();
+  one.mutable_spec()->set_seed(7);
+  siloflow::v1::Job job;
+  EXPECT_EQ(call_submit("tok-ana", one, &job).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(call_submit("tok-ben", one, &job).ok()) << "the limit is per owner";
+}
+
 TEST_F(Cluster, CancelStopsTheWorkerAndOnlyTheOwnerMayCancel) {
   start_worker();
   siloflow::v1::SubmitRequest req;
@@ -375,11 +413,59 @@ TEST_F(Cluster, RefusesInvalidSpecsAndWritesNothing) {
   siloflow::v1::Job job;
   const auto status = call_submit("tok-ana", req, &job);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(),
-            "orifice_radius_cm must be in (0, 1.5) cm (0 < R < W/2), got -1");
+  EXPECT_EQ(status.error_message(), "orifice_radius_cm must be in (0, 500] cm, got -1");
   req.mutable_spec()->set_orifice_radius_cm(0.4);
   req.mutable_spec()->set_gap_over_d(2.5);
   EXPECT_EQ(call_submit("tok-ana", req, &job).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  // Values a hostile probe sent: each answered at once, refused by name; none pins a thread.
+  const double nan = std::nan(""), denormal = 5e-324;
+  const std::pair<const char*, double> hostile[] = {{"width_cm", 1e300},
+                                                    {"orifice_radius_cm", denormal},
+                                                    {"fill_height_cm", nan},
+                                                    {"fill_height_cm", -1},
+                                                    {"fill_height_cm", 0},
+                                                    {"fill_height_cm", 1e300},
+                                                    {"time_step_s", nan},
+                                                    {"time_step_s", 0},
+                                                    {"time_step_s", -1},
+                                                    {"settle_max_time_s", 1e300},
+                                                    {"clog_time_s", 1e300},
+                                                    {"frame_interval_s", 1e300},
+                                                    {"settle_energy_per_bead_erg", denormal},
+                                                    {"blocks", 2147483647},
+                                                    {"beads_per_block", 2147483647},
+                                                    {"skip_blocks", 2147483647},
+                                                    {"bead_count", 9.2e18},
+                                                    {"diameter_cm", INFINITY},
+                                                    {"restitution", -INFINITY}};
+  for (const auto& [field, value] : hostile) {
+    SCOPED_TRACE(std::string(field) + " = " + std::to_string(value));
+    siloflow::v1::SubmitRequest bad;
+    *bad.mutable_spec() = tiny();
+    auto* spec = bad.mutable_spec();
+    const auto* f = spec->GetDescriptor()->FindFieldByName(field);
+    ASSERT_NE(f, nullptr);
+    const auto* r = spec->GetReflection();
+    if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE) {
+      r->SetDouble(spec, f, value);
+    } else if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_INT32) {
+      r->SetInt32(spec, f, static_cast<std::int32_t>(value));
+    } else {
+      r->SetInt64(spec, f, static_cast<std::int64_t>(value));
+    }
+    const auto refused = call_submit("tok-ana", bad, &job);
+    EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << refused.error_message();
+    EXPECT_NE(refused.error_message().find(field), std::string::npos) << refused.error_message();
+  }
+  // The cost limit covers a small time step, not only many beads: 1e-9 s over 31 s of a tiny bed.
+  siloflow::v1::SubmitRequest costly;
+  *costly.mutable_spec() = tiny();
+  costly.mutable_spec()->set_time_step_s(1e-9);
+  costly.mutable_spec()->set_max_discharge_time_s(1000);
+  const auto exhausted = call_submit("tok-ana", costly, &job);
+  EXPECT_EQ(exhausted.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(exhausted.error_message().find("bead-steps"), std::string::npos)
+      << exhausted.error_message();
   const auto jobs = nlohmann::json::parse(cli("jobs --json").out);
   EXPECT_TRUE(jobs.empty());
 }
@@ -428,6 +514,44 @@ TEST_F(Cluster, AKilledWorkerLosesItsLeaseAndAnotherResumesFromItsCheckpoint) {
   EXPECT_EQ(a["report"]["flow_rate"]["blocks"], b["report"]["flow_rate"]["blocks"]);
   EXPECT_EQ(a["report"]["fit"], b["report"]["fit"]);
   EXPECT_EQ(a["report"]["steps"], b["report"]["steps"]);
+}
+
+// systemd's stop, a reboot and Slurm's time limit send SIGTERM: a stop, not a cancel. The worker
+// sends a last checkpoint, gives the lease back and exits 0; the job is queued again at once with
+// no attempt spent and no run stored, and the next worker resumes it.
+TEST_F(Cluster, ATerminatedWorkerGivesItsJobBackAndAnotherResumesIt) {
+  const pid_t first = start_worker({"--checkpoint-interval", "0"});  // only the last checkpoint
+  siloflow::v1::SubmitRequest req;
+  *req.mutable_spec() = tiny(24);
+  siloflow::v1::Job job;
+  ASSERT_TRUE(call_submit("tok-ana", req, &job).ok());
+  for (int i = 0; i < 300 && get(job.job_id()).state() != siloflow::v1::JOB_STATE_RUNNING; ++i) {
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_EQ(get(job.job_id()).state(), siloflow::v1::JOB_STATE_RUNNING);
+  std::this_thread::sleep_for(1500ms);  // into the run
+  kill(first, SIGTERM);
+  EXPECT_EQ(wait_exit(first, 30s), 0) << "a stopped worker exits 0";
+  workers_.clear();
+  const auto back = get(job.job_id());
+  EXPECT_EQ(back.state(), siloflow::v1::JOB_STATE_QUEUED) << back.message();
+  EXPECT_EQ(back.attempts(), 0) << "a lease given back is not a lost attempt";
+  EXPECT_GT(back.checkpoint_step(), 0) << "the last checkpoint came with the stop";
+  EXPECT_NE(back.message().find("stopped"), std::string::npos) << back.message();
+  EXPECT_TRUE(nlohmann::json::parse(cli("runs --json").out).empty()) << "no partial run stored";
+  start_worker();
+  const auto done = wait_for(job.job_id(), 120s);
+  ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
+  EXPECT_EQ(done.attempts(), 1);
+  std::ifstream log(dir_ / "worker.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find("job " + job.job_id() + ": resuming from its checkpoint at step"),
+            std::string::npos)
+      << text;
+  const auto runs = nlohmann::json::parse(cli("runs --json").out);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0]["state"], "measured");
+  EXPECT_EQ(runs[0]["blocks_measured"], 24);
 }
 
 TEST_F(Cluster, AKilledServerRestartsWithItsRunsAndQueue) {

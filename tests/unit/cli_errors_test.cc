@@ -38,11 +38,12 @@ INSTANTIATE_TEST_SUITE_P(
     InvalidInput, RunRefuses,
     ::testing::Values(
         BadInput{"--radius=-1cm",
-                 "siloflow run: --radius: orifice_radius_cm must be in (0, 20) cm (0 < R < W/2), "
-                 "got -1"},
+                 "siloflow run: --radius: orifice_radius_cm must be in (0, 500] cm, got -1"},
         BadInput{"--radius 0",
-                 "siloflow run: --radius: orifice_radius_cm must be in (0, 20) cm "
-                 "(0 < R < W/2), got 0"},
+                 "siloflow run: --radius: orifice_radius_cm must be in (0, 500] cm, got 0"},
+        BadInput{"--radius 0.4d",
+                 "siloflow run: --radius: orifice_radius_cm must be in [0.05, W/2) cm (an "
+                 "orifice narrower than a bead passes none), got 0.04"},
         BadInput{"--width 4cm --radius 2cm",
                  "siloflow run: --radius: orifice_radius_cm must be in (0, 2) cm (0 < R < W/2), "
                  "got 2"},
@@ -53,12 +54,12 @@ INSTANTIATE_TEST_SUITE_P(
                  "siloflow run: --gap: gap_over_d must be in [1, 2) d (one layer: d <= "
                  "gap < 2d), got 2"},
         BadInput{"--beta 90",
-                 "siloflow run: --beta: hopper_angle_deg must be in [0, 90) deg, got 90"},
+                 "siloflow run: --beta: hopper_angle_deg must be in [0, 85] deg, got 90"},
         BadInput{"--beta=-5",
-                 "siloflow run: --beta: hopper_angle_deg must be in [0, 90) deg, got -5"},
+                 "siloflow run: --beta: hopper_angle_deg must be in [0, 85] deg, got -5"},
         BadInput{"--wall-friction=-0.1",
-                 "siloflow run: --wall-friction: plate_friction must be in [0, inf), got -0.1"},
-        BadInput{"--friction=-1", "siloflow run: --friction: friction must be in [0, inf), got -1"},
+                 "siloflow run: --wall-friction: plate_friction must be in [0, 10], got -0.1"},
+        BadInput{"--friction=-1", "siloflow run: --friction: friction must be in [0, 10], got -1"},
         BadInput{"--restitution 0",
                  "siloflow run: --restitution: restitution must be in (0, 1], "
                  "got 0"},
@@ -80,7 +81,37 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"--radius 1furlong",
                  "siloflow run: --radius: unknown unit 'furlong' in '1furlong' (expected a length "
                  "such as 1cm, 10mm, 0.01m or 1.10d (bead diameters))"},
-        BadInput{"--wall-friction abc", "siloflow run: --wall-friction: 'abc' is not a number"}));
+        BadInput{"--wall-friction abc", "siloflow run: --wall-friction: 'abc' is not a number"},
+        // Values that once passed, or spun the check: every field has a finite range.
+        BadInput{"--width 1e300",
+                 "siloflow run: --width: width_cm must be in (0, 1000] cm, got 1e+300"},
+        BadInput{"--dt 0", "siloflow run: --dt: time_step_s must be in (0, t_c/10] s, got 0"},
+        BadInput{"--fill-height=-1cm",
+                 "siloflow run: --fill-height: fill_height_cm must be positive (leave it out to "
+                 "fill by --beads), got -1cm"},
+        BadInput{"--fill-height 1e300",
+                 "siloflow run: --fill-height: fill_height_cm must be in (0, 1000] cm, got "
+                 "1e+300"},
+        BadInput{"--settle-energy 5e-324",
+                 "siloflow run: --settle-energy: settle_energy_per_bead_erg must be in [1e-15, 1] "
+                 "erg, got 4.94066e-324"},
+        BadInput{"--settle-time 1e300s",
+                 "siloflow run: --settle-time: settle_max_time_s must be in [0, 100] s, got "
+                 "1e+300"},
+        BadInput{"--clog-time 1e300s",
+                 "siloflow run: --clog-time: clog_time_s must be in (0, 100] s, got 1e+300"},
+        BadInput{"--frame-interval 1e300s",
+                 "siloflow run: --frame-interval: frame_interval_s must be in [1e-06, 1] s, got "
+                 "1e+300"},
+        BadInput{"--blocks 2147483647",
+                 "siloflow run: --blocks: blocks must be in [1, 100000], got 2.14748e+09"},
+        BadInput{"--block-size 2147483647",
+                 "siloflow run: --block-size: beads_per_block must be in [1, 100000], got "
+                 "2.14748e+09"},
+        BadInput{"--skip-blocks 2147483647",
+                 "siloflow run: --skip-blocks: skip_blocks must be in [0, 10000], got 2.14748e+09"},
+        BadInput{"--beads 9000000000000000000",
+                 "siloflow run: --beads: bead_count must be in [1, 1e+07], got 9e+18"}));
 
 TEST(RunCli, UnknownOptionIsAUsageError) {
   const Outcome o = run_cli("--radus 1cm");

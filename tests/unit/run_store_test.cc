@@ -93,6 +93,25 @@ TEST_F(RunStoreTest, TheRunsTableHasRunSummarysFieldsAsItsColumns) {
   EXPECT_EQ(table, message);
 }
 
+// A field added to RunSummary after a store was written: opening the store adds its column and
+// fills it from each run's report (here j_c_cm_s, dropped to stand for a column not yet known).
+TEST_F(RunStoreTest, ANewColumnIsAddedAndFilledFromTheReports) {
+  {
+    RunStore store(path_);
+    auto r = report(0, 1, 1.1, 0.23);
+    r.mutable_fit()->mutable_j_c_cm_s()->set_value(41.5);
+    store.insert(r, "k", "ana");
+    store.database().exec("ALTER TABLE runs DROP COLUMN j_c_cm_s");
+  }
+  RunStore again(path_);
+  const auto rows = again.query({});
+  ASSERT_EQ(rows.size(), 1u);
+  ASSERT_TRUE(rows[0].has_j_c_cm_s());
+  EXPECT_EQ(rows[0].j_c_cm_s(), 41.5);
+  EXPECT_EQ(rows[0].owner(), "ana");  // what only the store knew is kept
+  EXPECT_EQ(rows[0].job_key(), "k");
+}
+
 TEST_F(RunStoreTest, RefusesAStoreFromANewerSiloflow) {
   { RunStore store(path_); }
   {

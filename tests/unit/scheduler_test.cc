@@ -1,0 +1,91 @@
+// The server's scheduler on a fake clock: a lease that its worker stops renewing expires exactly
+// when the sync interval and the grace period have passed, the job goes back to the queue with
+// its attempt counted, and after max_attempts lost leases it fails with the reason. No sleeping
+// on lease times: the clock is the test's.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <future>
+
+#include "server/service.h"
+
+namespace siloflow::server {
+namespace {
+
+class Scheduler : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = (std::filesystem::temp_directory_path() /
+             ("siloflow_scheduler_" + std::to_string(::getpid()) + ".sqlite"))
+                .string();
+    std::filesystem::remove(path_);
+    config_.clock_ms = [this] { return now_.load(); };
+    state_ = std::make_unique<SiloflowState>(path_, TokenTable{}, config_);
+  }
+  void TearDown() override {
+    state_.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
+  }
+  // Runs `f` on the executor's thread, where the store lives, and waits for it.
+  template <typename F>
+  void on_executor(F f) {
+    std::promise<void> done;
+    state_->executor().post([&] {
+      f();
+      done.set_value();
+    });
+    done.get_future().wait();
+  }
+  storage::JobRow job(std::int64_t id) {
+    storage::JobRow out;
+    on_executor([&] { out = *state_->queue().get(id); });
+    return out;
+  }
+  std::int64_t lease_ms() const { return config_.sync_interval_ms + config_.lease_grace_ms; }
+
+  std::string path_;
+  std::atomic<std::int64_t> now_{1'000'000};
+  ServiceConfig config_;
+  std::unique_ptr<SiloflowState> state_;
+};
+
+TEST_F(Scheduler, ALostLeaseExpiresOnTheClockAndRequeuesThenFails) {
+  std::int64_t id = 0;
+  on_executor([&] {
+    storage::NewJob j;
+    j.job_key = "k1", j.owner = "ana", j.spec = v1::JobSpec().SerializeAsString();
+    id = state_->queue().submit(j).job.id;
+  });
+  for (int attempt = 1; attempt <= config_.max_attempts; ++attempt) {
+    SCOPED_TRACE(attempt);
+    bool leased = false;
+    on_executor([&] {
+      v1::SyncResponse response;
+      leased = state_->lease_for("w1", &response);
+    });
+    ASSERT_TRUE(leased);
+    EXPECT_EQ(job(id).state, v1::JOB_STATE_LEASED);
+    EXPECT_EQ(job(id).attempts, attempt);
+    // One millisecond inside the lease: the tick keeps it.
+    now_ += lease_ms() - 1;
+    on_executor([&] { state_->tick(); });
+    EXPECT_EQ(job(id).state, v1::JOB_STATE_LEASED);
+    // Past it: back to the queue, or failed after the last attempt.
+    now_ += 2;
+    on_executor([&] { state_->tick(); });
+    const auto after = job(id);
+    if (attempt < config_.max_attempts) {
+      EXPECT_EQ(after.state, v1::JOB_STATE_QUEUED) << after.message;
+      EXPECT_NE(after.message.find("lease expired on worker w1; requeued"), std::string::npos)
+          << after.message;
+    } else {
+      EXPECT_EQ(after.state, v1::JOB_STATE_FAILED);
+      EXPECT_NE(after.message.find("lost 3 times"), std::string::npos) << after.message;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace siloflow::server
