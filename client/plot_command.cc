@@ -99,7 +99,9 @@ std::string flow_rate_plot(const Figure& f, const v1::FitResponse& fits) {
         " title 'law, {/Symbol g} = " + num(std::round(g.gamma().value() * 1000) / 1000) + "'");
   }
   return "set title 'Flow rate against orifice radius'\nset xlabel 'orifice radius R (cm)'\n"
-         "set ylabel 'Q (beads/s)'\nset xrange [0:*]\nset yrange [0:*]\n" +
+         "set ylabel 'Q (beads/s)'\nset xrange [0:*]\nset yrange [0:*]\n"
+         "set offsets 0, graph 0.05, graph 0.05, 0\n" +  // no point on the frame
+
          joined(series);
 }
 
@@ -135,6 +137,7 @@ std::string centre_plot(const Figure& f, const v1::FitResponse& fits) {
          "set xlabel 'orifice radius R (cm)'\nset ylabel 'v_c (cm/s)'\nset y2label '{/Symbol "
          "f}_c'\n"
          "set ytics nomirror\nset y2tics\nset xrange [0:*]\nset yrange [0:*]\nset y2range [0:1]\n"
+         "set offsets 0, graph 0.05, graph 0.05, 0\n"
          "set key bottom right\n" +
          joined(series);
 }
@@ -198,7 +201,8 @@ std::string profiles_plot(const Figure& f, const std::vector<v1::RunResult>& run
     }
   }
   if (phi.empty()) throw UsageError("none of the selected runs has profiles to plot");
-  return "set multiplot layout 1,2\nset key below nobox noopaque\nset title 'Solid fraction at the exit'\n"
+  return "set multiplot layout 1,2\nset key below nobox noopaque\nset title 'Solid fraction at the "
+         "exit'\n"
          "set xlabel 'x/R'\nset ylabel '{/Symbol f}'\nset xrange [-1:1]\nset yrange [0:*]\n" +
          joined(phi) + "set title 'Downward velocity at the exit'\nset ylabel '-v_z (cm/s)'\n" +
          joined(vz) + "unset multiplot\n";
