@@ -4,14 +4,14 @@
 #include <sstream>
 
 namespace siloflow::dem {
-namespace {
-
 std::string format_number(double v) {
   std::ostringstream s;
   s.precision(6);
   s << v;
   return s.str();
 }
+
+namespace {
 
 class Checker {
  public:

@@ -36,6 +36,9 @@ struct ParameterError {
   std::string message() const;
 };
 
+// A number as the errors write it: 6 significant digits (1e+300, 0.05).
+std::string format_number(double v);
+
 // Every rule of docs/model.md the engine relies on. Empty when the configuration is valid.
 std::vector<ParameterError> validate(const SimulationConfig& config);
 

@@ -9,13 +9,6 @@
 namespace siloflow::protocol {
 namespace {
 
-std::string number(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
 void require_positive(std::vector<dem::ParameterError>& errors, const std::string& field, double v,
                       const std::string& unit) {
   if (!(v > 0.0) || !std::isfinite(v)) errors.push_back({field, "(0, inf) " + unit, v});
@@ -33,7 +26,7 @@ std::vector<dem::ParameterError> validate(const DischargeSpec& spec) {
   const double d = spec.simulation.material.diameter_cm;
   if (errors.empty() && spec.simulation.silo.orifice_radius_cm < 0.5 * d) {
     errors.push_back({"orifice_radius_cm",
-                      "[" + number(0.5 * d) +
+                      "[" + dem::format_number(0.5 * d) +
                           ", W/2) cm (an orifice narrower than a "
                           "bead passes none)",
                       spec.simulation.silo.orifice_radius_cm});

@@ -7,13 +7,6 @@
 namespace siloflow::protocol {
 namespace {
 
-std::string number(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
 using S = DischargeSpec;
 
 }  // namespace
@@ -75,8 +68,8 @@ const ParameterLimit& parameter_limit(std::string_view field) {
 }
 
 std::string range_text(const ParameterLimit& l) {
-  std::string out = std::string(l.lo_open ? "(" : "[") + number(l.lo) + ", " + number(l.hi) +
-                    (l.hi_open ? ")" : "]");
+  std::string out = std::string(l.lo_open ? "(" : "[") + dem::format_number(l.lo) + ", " +
+                    dem::format_number(l.hi) + (l.hi_open ? ")" : "]");
   if (*l.unit) out += std::string(" ") + l.unit;
   return out;
 }
