@@ -1,12 +1,39 @@
 #include "server/auth.h"
 
+#include <sys/stat.h>
+
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 namespace siloflow::server {
 
+namespace {
+
+// Whether a and b are equal, in a time that depends on b's length only (b: the stored token), so
+// that a caller cannot learn a token byte by byte from how long a refusal takes.
+bool equal_in_constant_time(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() != b.size();
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    diff |= static_cast<unsigned char>((i < a.size() ? a[i] : 0) ^ b[i]);
+  }
+  return diff == 0;
+}
+
+}  // namespace
+
 TokenTable TokenTable::load(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw std::runtime_error("cannot read the tokens file " + path);
+  // As ssh does with a private key: a tokens file anyone on the machine can read is refused.
+  if (st.st_mode & (S_IROTH | S_IWOTH)) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    throw std::runtime_error("the tokens file " + path + " is readable by every user (mode " +
+                             mode + "); make it private: chmod 600 " + path);
+  }
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read the tokens file " + path);
   TokenTable t;
@@ -17,8 +44,9 @@ TokenTable TokenTable::load(const std::string& path) {
     std::string token, user, role, extra;
     if (!(words >> token)) continue;
     if (!(words >> user >> role) || (words >> extra)) {
+      // The line holds a token: name its number, never its text.
       throw std::runtime_error(path + ":" + std::to_string(number) +
-                               ": expected 'TOKEN USER ROLE', got '" + line + "'");
+                               ": expected three words, TOKEN USER ROLE");
     }
     Role r;
     if (role == "user") {
@@ -37,9 +65,13 @@ TokenTable TokenTable::load(const std::string& path) {
 }
 
 std::optional<Identity> TokenTable::find(const std::string& token) const {
-  const auto it = tokens_.find(token);
-  if (it == tokens_.end()) return std::nullopt;
-  return it->second;
+  // Every stored token is compared, in constant time each: no early exit tells how close a guess
+  // came.
+  std::optional<Identity> found;
+  for (const auto& [stored, identity] : tokens_) {
+    if (equal_in_constant_time(token, stored)) found = identity;
+  }
+  return found;
 }
 
 std::optional<std::string> TokenTable::any_token_of(Role role) const {

@@ -19,8 +19,10 @@ struct Identity {
 
 class TokenTable {
  public:
-  // Throws std::runtime_error naming the file and line of a malformed entry.
+  // Throws std::runtime_error naming the file and the line (never its text: it holds a token) of
+  // a malformed entry, and for a file every user may read (with the chmod that fixes it).
   static TokenTable load(const std::string& path);
+  // Compares with every stored token in constant time each.
   std::optional<Identity> find(const std::string& token) const;
   std::size_t size() const { return tokens_.size(); }
   // Some token of this role (for the local workers siloflowd starts itself).

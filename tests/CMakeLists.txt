@@ -20,6 +20,7 @@ add_executable(unit_tests
   unit/cli_query_test.cc
   unit/scheduler_test.cc
   unit/spec_limits_test.cc
+  unit/auth_test.cc
 )
 target_link_libraries(unit_tests PRIVATE siloflow_cli_core siloflow_server GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>"

@@ -26,6 +26,7 @@ class PythonClientTest(unittest.TestCase):
         tokens = os.path.join(cls.dir, "tokens.txt")
         with open(tokens, "w") as f:
             f.write("tok-ana ana user\ntok-w worker1 worker\n")
+        os.chmod(tokens, 0o600)  # siloflowd refuses a tokens file every user may read
         with open(os.path.join(cls.dir, "worker.token"), "w") as f:
             f.write("tok-w\n")
         cls.server_log = open(os.path.join(cls.dir, "server.log"), "w+")

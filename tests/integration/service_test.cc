@@ -90,6 +90,7 @@ class Cluster : public ::testing::Test {
     std::ofstream(dir_ / "tokens.txt") << "# TOKEN USER ROLE\n"
                                           "tok-ana ana user\ntok-ben ben user\n"
                                           "tok-root root admin\ntok-w worker1 worker\n";
+    fs::permissions(dir_ / "tokens.txt", fs::perms::owner_read | fs::perms::owner_write);
     std::ofstream(dir_ / "worker.token") << "tok-w\n";
     start_server();
   }
