@@ -15,6 +15,8 @@ RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/server/siloflowd /src/build/worker/siloflow-worker \
      /src/build/client/siloflow /usr/local/bin/
+# The volume holds the store and tokens.txt, which must be private (chmod 600): siloflowd refuses a
+# tokens file every user may read.
 VOLUME /var/lib/siloflow
 EXPOSE 7421
 ENTRYPOINT ["siloflowd", "--listen", "0.0.0.0:7421", "--db", "/var/lib/siloflow/runs.sqlite", \
