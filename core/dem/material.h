@@ -1,4 +1,5 @@
-// The beads and the contact law's constants (docs/model.md, "Particles" and "Contact law"). CGS units.
+// The beads and the contact law's constants (docs/model.md, "Particles" and "Contact law"). CGS
+// units.
 #pragma once
 
 namespace siloflow::dem {

@@ -1,6 +1,6 @@
-// Velocity fluctuations at the exit line (docs/model.md): δv = v − (mean-field profile at x) for every
-// crossing in the window. For v_z the mean field is the fitted v_c (1 − (x/R)²)^a; for v_x, which
-// has no fitted law, it is the binned mean v_x(x).
+// Velocity fluctuations at the exit line (docs/model.md): δv = v − (mean-field profile at x) for
+// every crossing in the window. For v_z the mean field is the fitted v_c (1 − (x/R)²)^a; for v_x,
+// which has no fitted law, it is the binned mean v_x(x).
 #pragma once
 
 #include <vector>

@@ -1,4 +1,5 @@
-// The per-run profile fits of docs/model.md: φ(x) = φ_c (1 − (x/R)²)^b and v_z(x) = v_c (1 − (x/R)²)^a.
+// The per-run profile fits of docs/model.md: φ(x) = φ_c (1 − (x/R)²)^b and v_z(x) = v_c (1 −
+// (x/R)²)^a.
 #pragma once
 
 #include <vector>

@@ -1,5 +1,6 @@
-// The run protocol of docs/model.md, end to end: fill, settle with the orifice closed, open, discharge
-// while the probes measure. One function, used by the embedded run, the worker and the bench.
+// The run protocol of docs/model.md, end to end: fill, settle with the orifice closed, open,
+// discharge while the probes measure. One function, used by the embedded run, the worker and the
+// bench.
 #pragma once
 
 #include <cstdint>

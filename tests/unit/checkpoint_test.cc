@@ -5,10 +5,10 @@
 
 #include <cstring>
 
-#include "tests/unit/test_beads.h"
 #include "core/dem/lattice_fill.h"
 #include "core/dem/simulation.h"
 #include "core/dem/state_codec.h"
+#include "tests/unit/test_beads.h"
 
 namespace siloflow {
 namespace {

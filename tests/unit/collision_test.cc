@@ -1,5 +1,5 @@
-// Binary collisions against the analytic spring–dashpot solution (docs/model.md, "Checks that need no
-// paper"). The time step is t_c/1000 here so that the contact duration is resolved to 0.1 %.
+// Binary collisions against the analytic spring–dashpot solution (docs/model.md, "Checks that need
+// no paper"). The time step is t_c/1000 here so that the contact duration is resolved to 0.1 %.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -34,7 +34,8 @@ TEST(Collision, HeadOnRestitutionAndDurationMatchTheModel) {
   const double restitution = (b[1].vx - b[0].vx) / 20.0;
   const double duration = static_cast<double>(contact_steps) * sim.time_step_s();
   // The clamp that keeps the normal force repulsive raises e by about 2ζ² ≈ 0.2 % over the
-  // unclamped 0.9, and the step resolves the duration to 0.1 %; both fit in the 0.5 % of docs/model.md.
+  // unclamped 0.9, and the step resolves the duration to 0.1 %; both fit in the 0.5 % of
+  // docs/model.md.
   EXPECT_NEAR(restitution, 0.9, 0.9 * 0.005);
   EXPECT_NEAR(duration, tc, tc * 0.005);
   EXPECT_NEAR(tc, 1.0013e-4, 1e-7);  // docs/model.md's t_c for the paper's beads

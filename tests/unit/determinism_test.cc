@@ -5,9 +5,9 @@
 
 #include <cstring>
 
-#include "tests/unit/test_beads.h"
 #include "core/dem/lattice_fill.h"
 #include "core/dem/simulation.h"
+#include "tests/unit/test_beads.h"
 
 namespace siloflow {
 namespace {

@@ -43,8 +43,8 @@ TEST(Units, MalformedInputNamesTheOptionAndTheText) {
   EXPECT_THROW(parse_time_s("3parsecs", "--dt"), UsageError);
 }
 
-// The cases the Python client's parser passes too (tests/unit/units_cases_test.py runs them there): one
-// grammar, units/units.json, two parsers that cannot drift.
+// The cases the Python client's parser passes too (tests/unit/units_cases_test.py runs them there):
+// one grammar, units/units.json, two parsers that cannot drift.
 TEST(Units, TheSharedCases) {
   std::ifstream in(SILOFLOW_UNITS_CASES);
   ASSERT_TRUE(in) << SILOFLOW_UNITS_CASES;
