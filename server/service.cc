@@ -524,15 +524,10 @@ grpc::ServerUnaryReactor* ClientService::QueryRuns(grpc::CallbackServerContext* 
   s_.executor().post([this, req, resp, reactor] {
     std::vector<v1::RunSummary> runs;
     try {
-      runs = s_.store().query(*req);
+      runs = s_.store().query(*req, resp->mutable_next_page_token());
     } catch (const storage::StoreError& e) {
       reactor->Finish(invalid(e.what()));
       return;
-    }
-    const int limit = req->page_size() > 0 ? std::min(req->page_size(), storage::kMaxPageSize)
-                                           : storage::kMaxPageSize;
-    if (static_cast<int>(runs.size()) == limit) {
-      resp->set_next_page_token(std::to_string(runs.back().run_id()));
     }
     for (auto& r : runs) *resp->add_runs() = std::move(r);
     reactor->Finish(grpc::Status::OK);

@@ -272,7 +272,8 @@ std::int64_t RunStore::insert_within(const v1::RunReport& report, const std::str
   return id;
 }
 
-std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q) {
+std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q,
+                                            std::string* next_page_token) {
   std::string sql = "SELECT " + run_column_list() + " FROM runs WHERE run_id > ?1";
   int next = 2;
   std::vector<std::pair<int, double>> reals;
@@ -312,19 +313,22 @@ std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q) {
   s.bind(next, std::int64_t{limit});
   std::vector<v1::RunSummary> out;
   while (s.step()) out.push_back(read_row(s));
+  if (next_page_token) {
+    const bool full = static_cast<int>(out.size()) == limit;
+    *next_page_token = full ? std::to_string(out.back().run_id()) : std::string();
+  }
   return out;
 }
 
 std::vector<v1::RunSummary> RunStore::query_all(v1::QueryRunsRequest request) {
   std::vector<v1::RunSummary> out;
+  std::string next;
   request.set_page_size(kMaxPageSize);
-  for (;;) {
-    auto page = query(request);
-    const bool last = static_cast<int>(page.size()) < kMaxPageSize;
-    for (auto& r : page) out.push_back(std::move(r));
-    if (last || out.empty()) return out;
-    request.set_page_token(std::to_string(out.back().run_id()));
-  }
+  do {
+    for (auto& r : query(request, &next)) out.push_back(std::move(r));
+    request.set_page_token(next);
+  } while (!next.empty());
+  return out;
 }
 
 std::optional<v1::RunResult> RunStore::get(std::int64_t id) {

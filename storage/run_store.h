@@ -29,8 +29,10 @@ class RunStore {
                              const std::string& owner);
   // One page of the rows that match the request's ranges (matched with a tolerance for float
   // noise: 1e-6 relative, 1e-9 absolute) and filters, in run_id order. The page token is the
-  // last run_id of the previous page; page_size is at most 1000 (0: 1000).
-  std::vector<v1::RunSummary> query(const v1::QueryRunsRequest& request);
+  // last run_id of the previous page; page_size is at most 1000 (0: 1000). `next_page_token`
+  // gets the token of the next page, empty after the last.
+  std::vector<v1::RunSummary> query(const v1::QueryRunsRequest& request,
+                                    std::string* next_page_token = nullptr);
   // Every page of it.
   std::vector<v1::RunSummary> query_all(v1::QueryRunsRequest request);
   std::optional<v1::RunResult> get(std::int64_t run_id);

@@ -321,19 +321,13 @@ class Discharge {
   // Step 5, one chunk: advance, let the probes see the crossings and the frame, tell the
   // observer, and say whether the discharge has ended.
   std::optional<DischargeEnd> discharge_chunk(Snapshots& snapshots) {
-    // The window of the measured blocks, in crossings: (first, last].
-    const std::int64_t per = spec_.flow.beads_per_block;
-    const std::int64_t window_first = per * spec_.flow.skip_blocks;
-    const std::int64_t window_last = window_first + per * spec_.flow.blocks;
-    const std::int64_t frame_steps =
-        std::max<std::int64_t>(1, std::llround(spec_.profiles.frame_interval_s / dt_));
-    const bool in_window = probe_.crossings() >= window_first && probe_.crossings() < window_last;
+    const bool in_window = probe_.crossings() >= window_first_ && probe_.crossings() < window_last_;
     // In the window the chunks shrink to the frame interval, so that φ frames are evenly spaced.
-    const std::int64_t to_frame = frame_steps - (sim_.step_count() - st_.open_step) % frame_steps;
-    sim_.advance(std::min(in_window ? to_frame : chunk_steps(dt_), snapshots.steps_to_next()));
+    const std::int64_t to_frame = frame_steps_ - (sim_.step_count() - st_.open_step) % frame_steps_;
+    sim_.advance(std::min(in_window ? to_frame : chunk_steps_, snapshots.steps_to_next()));
     const double t = sim_.time_s() - st_.t_open_s;
     snapshots.maybe_write();
-    if (in_window && (sim_.step_count() - st_.open_step) % frame_steps == 0) {
+    if (in_window && (sim_.step_count() - st_.open_step) % frame_steps_ == 0) {
       exit_line_.add_frame(sim_.centres_near_exit(0.5 * spec_.simulation.material.diameter_cm));
     }
     auto crossings = sim_.take_crossings();
@@ -344,7 +338,7 @@ class Discharge {
       std::vector<dem::ExitCrossing> windowed;
       for (std::size_t k = 0; k < crossings.size(); ++k) {
         const std::int64_t ordinal = probe_.crossings() + static_cast<std::int64_t>(k) + 1;
-        if (ordinal > window_first && ordinal <= window_last) windowed.push_back(crossings[k]);
+        if (ordinal > window_first_ && ordinal <= window_last_) windowed.push_back(crossings[k]);
       }
       exit_line_.add_crossings(windowed);
       const auto blocks = probe_.add(crossings);
@@ -395,6 +389,15 @@ class Discharge {
   const std::chrono::steady_clock::time_point started_;
   dem::Simulation sim_;
   const double dt_;
+  const std::int64_t chunk_steps_ = chunk_steps(dt_);
+  // The window of the measured blocks, in crossings: (first, last].
+  const std::int64_t window_first_ =
+      std::int64_t{spec_.flow.beads_per_block} * spec_.flow.skip_blocks;
+  const std::int64_t window_last_ =
+      window_first_ + std::int64_t{spec_.flow.beads_per_block} * spec_.flow.blocks;
+  // Steps between φ frames.
+  const std::int64_t frame_steps_ =
+      std::max<std::int64_t>(1, std::llround(spec_.profiles.frame_interval_s / dt_));
   measure::FlowRateProbe probe_;
   measure::ExitLineProbe exit_line_;
   ProtocolState st_;

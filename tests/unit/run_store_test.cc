@@ -181,12 +181,17 @@ TEST_F(RunStoreTest, PagesInIdOrder) {
   for (int i = 0; i < 5; ++i) insert(store, 0, 1.0 + 0.1 * i, 1.1, 0.23);
   v1::QueryRunsRequest q;
   q.set_page_size(2);
-  const auto first = store.query(q);
+  std::string next;
+  const auto first = store.query(q, &next);
   ASSERT_EQ(first.size(), 2u);
-  q.set_page_token(std::to_string(first.back().run_id()));
-  const auto second = store.query(q);
+  EXPECT_EQ(next, std::to_string(first.back().run_id()));  // a full page: there may be more
+  q.set_page_token(next);
+  const auto second = store.query(q, &next);
   ASSERT_EQ(second.size(), 2u);
   EXPECT_GT(second.front().run_id(), first.back().run_id());
+  q.set_page_token(next);
+  EXPECT_EQ(store.query(q, &next).size(), 1u);
+  EXPECT_EQ(next, "");  // the last page
   EXPECT_EQ(store.query_all({}).size(), 5u);
   q.set_page_token("x1");
   EXPECT_THROW(store.query(q), StoreError);
