@@ -22,15 +22,9 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.12g", v);
-  return buf;
-}
-
 std::string csv_cell(const Json& v) {
   if (v.is_null()) return "";
-  if (v.is_number_float()) return num(v.get<double>());
+  if (v.is_number_float()) return storage::number_text(v.get<double>());
   if (v.is_string()) {
     const auto s = v.get<std::string>();
     return s.find_first_of(",\"\n") == std::string::npos ? s : Json(s).dump();

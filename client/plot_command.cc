@@ -14,18 +14,13 @@
 #include "client/analysis_commands.h"
 #include "client/units.h"
 #include "core/dem/material.h"
+#include "storage/run_columns.h"
 #include "wire/cross_run_analysis.h"
 
 namespace siloflow::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 std::string quoted(const fs::path& p) {
   return "'" + p.string() + "'";
@@ -94,9 +89,9 @@ std::string flow_rate_plot(const Figure& f, const v1::FitResponse& fits) {
       const double radius = 1.1 * r_max * k / 100.0;
       curve << radius << " " << wire::flow_rate_law_beads_per_s(g, radius) << "\n";
     }
-    series.push_back(
-        quoted(law) + " using 1:2 with lines dt 2 lc " + std::to_string(color) +
-        " title 'law, {/Symbol g} = " + num(std::round(g.gamma().value() * 1000) / 1000) + "'");
+    series.push_back(quoted(law) + " using 1:2 with lines dt 2 lc " + std::to_string(color) +
+                     " title 'law, {/Symbol g} = " +
+                     storage::number_text(std::round(g.gamma().value() * 1000) / 1000) + "'");
   }
   return "set title 'Flow rate against orifice radius'\nset xlabel 'orifice radius R (cm)'\n"
          "set ylabel 'Q (beads/s)'\nset xrange [0:*]\nset yrange [0:*]\n"
@@ -124,12 +119,15 @@ std::string centre_plot(const Figure& f, const v1::FitResponse& fits) {
     series.push_back(quoted(points) + " using 1:3 axes x1y2 with points pt 5 lc " + c +
                      " title '{/Symbol f}_c'");
     if (g.has_gamma()) {
-      series.push_back("sqrt(2*" + num(g.gamma().value()) + "*" + num(dem::kGravity_cm_s2) +
-                       "*x) axes x1y1 with lines lc " + c + " title 'sqrt(2{/Symbol g}gR)'");
+      series.push_back("sqrt(2*" + storage::number_text(g.gamma().value()) + "*" +
+                       storage::number_text(dem::kGravity_cm_s2) + "*x) axes x1y1 with lines lc " +
+                       c + " title 'sqrt(2{/Symbol g}gR)'");
     }
     if (g.has_phi_inf() && g.has_alpha1() && g.has_alpha2_cm()) {
-      series.push_back(num(g.phi_inf().value()) + "*(1-" + num(g.alpha1().value()) + "*exp(-x/" +
-                       num(g.alpha2_cm().value()) + ")) axes x1y2 with lines dt 2 lc " + c +
+      series.push_back(storage::number_text(g.phi_inf().value()) + "*(1-" +
+                       storage::number_text(g.alpha1().value()) + "*exp(-x/" +
+                       storage::number_text(g.alpha2_cm().value()) +
+                       ")) axes x1y2 with lines dt 2 lc " + c +
                        " title '{/Symbol f}_{/Symbol \\245}(1-{/Symbol a}_1e^{-R/{/Symbol a}_2})'");
     }
   }
@@ -162,7 +160,8 @@ std::string wall_friction_plot(const Figure& f, const std::vector<v1::RunSummary
           << r->flow_rate_std_beads_per_s() << "\n";
     }
     series.push_back(quoted(data) + " using 1:2:3 with yerrorlines pt 7 title '{/Symbol e} = " +
-                     num(key.first) + "d, R = " + num(key.second) + " cm'");
+                     storage::number_text(key.first) +
+                     "d, R = " + storage::number_text(key.second) + " cm'");
   }
   return "set title 'Flow rate against bead-plate friction'\nset xlabel '{/Symbol m}_w'\n"
          "set ylabel 'Q (beads/s)'\nset key top right\n" +
@@ -192,12 +191,12 @@ std::string profiles_plot(const Figure& f, const std::vector<v1::RunResult>& run
     phi.push_back(quoted(data) + " using 1:2 with points pt 7 lc " + c + " title '" + label + "'");
     vz.push_back(quoted(data) + " using 1:3 with points pt 7 lc " + c + " title '" + label + "'");
     if (s.has_phi_c() && s.has_b()) {
-      phi.push_back(num(s.phi_c()) + "*(1-x**2)**" + num(s.b()) + " with lines lc " + c +
-                    " notitle");
+      phi.push_back(storage::number_text(s.phi_c()) + "*(1-x**2)**" + storage::number_text(s.b()) +
+                    " with lines lc " + c + " notitle");
     }
     if (s.has_v_c_cm_s() && s.has_a()) {
-      vz.push_back(num(s.v_c_cm_s()) + "*(1-x**2)**" + num(s.a()) + " with lines lc " + c +
-                   " notitle");
+      vz.push_back(storage::number_text(s.v_c_cm_s()) + "*(1-x**2)**" +
+                   storage::number_text(s.a()) + " with lines lc " + c + " notitle");
     }
   }
   if (phi.empty()) throw UsageError("none of the selected runs has profiles to plot");

@@ -60,6 +60,12 @@ bool ensure_run_columns(Database& db) {
   return added;
 }
 
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
 bool column_set(const v1::RunSummary& row, Column c) {
   return !c->has_presence() || row.GetReflection()->HasField(row, c);
 }
@@ -124,11 +130,9 @@ void read_column(const Statement& s, int col, v1::RunSummary* row, Column c) {
 std::string column_text(const v1::RunSummary& row, Column c) {
   if (!column_set(row, c)) return "";
   const auto* r = row.GetReflection();
-  char buf[32];
   switch (c->cpp_type()) {
     case FieldDescriptor::CPPTYPE_DOUBLE:
-      std::snprintf(buf, sizeof buf, "%.12g", r->GetDouble(row, c));
-      return buf;
+      return number_text(r->GetDouble(row, c));
     case FieldDescriptor::CPPTYPE_STRING:
       return r->GetString(row, c);
     case FieldDescriptor::CPPTYPE_INT64:

@@ -30,6 +30,9 @@ bool ensure_run_columns(Database& db);
 void bind_column(Statement& s, int index, const v1::RunSummary& row, Column c);
 void read_column(const Statement& s, int col, v1::RunSummary* row, Column c);
 
+// A number as the CSV and the plot scripts write it: 12 significant digits.
+std::string number_text(double v);
+
 // The value as text for CSV (empty for an unset optional; numbers to 12 significant digits).
 std::string column_text(const v1::RunSummary& row, Column c);
 // Whether the column holds a value in this row (false only for an unset optional).
