@@ -13,6 +13,7 @@ option(SILOFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(SILOFLOW_NATIVE "Tune for this machine's CPU (-march=native); results stay bitwise reproducible only on the same CPU family" OFF)
 option(SILOFLOW_BUILD_TESTS "Build the tests" ON)
 option(SILOFLOW_BUILD_BENCH "Build the benchmarks" ON)
+option(SILOFLOW_FUZZ "Build the libFuzzer targets (clang; with ASan and UBSan)" OFF)
 
 # Reproducibility: a run's trajectory must not depend on whether the compiler fused a multiply-add,
 # so that the same seed gives the same numbers on every worker built from this tree.
@@ -25,6 +26,14 @@ if(SILOFLOW_NATIVE)
 endif()
 if(SILOFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SILOFLOW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SILOFLOW_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -63,4 +72,7 @@ if(SILOFLOW_BUILD_TESTS)
 endif()
 if(SILOFLOW_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SILOFLOW_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

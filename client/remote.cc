@@ -113,7 +113,27 @@ int config_command(const ServerOptions& o) {
   std::printf("config file %s%s\n", config_file_path().c_str(),
               std::filesystem::exists(config_file_path()) ? "" : " (absent)");
   std::printf("local store %s\n", storage::default_store_path().c_str());
-  return 0;
+  if (r.server.empty() || r.token.empty()) return 0;
+  // The server's own view: whether its store takes writes, and its queue.
+  Remote remote(o);
+  grpc::ClientContext ctx;
+  remote.authorize(ctx);
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  v1::ServerStatus status;
+  if (const auto s = remote.stub().GetServerStatus(&ctx, {}, &status); !s.ok()) {
+    return remote.report("config", s);
+  }
+  std::printf("server says engine %s, store schema %d, %lld runs, %lld jobs queued, %lld running\n",
+              status.engine_version().c_str(), status.schema_version(),
+              static_cast<long long>(status.stored_runs()),
+              static_cast<long long>(status.queued_jobs()),
+              static_cast<long long>(status.active_jobs()));
+  std::printf("server store %s\n", status.store_writable()
+                                       ? "writable"
+                                       : ("NOT WRITABLE: " + status.store_problem() +
+                                          " (submits and results are refused until it is)")
+                                             .c_str());
+  return status.store_writable() ? 0 : 1;
 }
 
 Remote::Remote(const ServerOptions& o) {
@@ -138,8 +158,12 @@ void Remote::authorize(grpc::ClientContext& ctx) const {
 }
 
 CommandError Remote::error(const grpc::Status& s) const {
-  if (s.error_code() == grpc::StatusCode::UNAVAILABLE ||
-      s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
+  // UNAVAILABLE is also the server's own answer when its store cannot be written: its message says
+  // why, and starting a server would not help.
+  const bool unreachable = s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED ||
+                           (s.error_code() == grpc::StatusCode::UNAVAILABLE &&
+                            s.error_message().find("run store") == std::string::npos);
+  if (unreachable) {
     return CommandError("cannot reach siloflowd at " + address_ + " (" + s.error_message() +
                             "); start one with `siloflowd --listen " + address_ +
                             " --db runs.sqlite --tokens tokens.txt`",

@@ -9,7 +9,7 @@ PACKAGES=(
   libgrpc++-dev libgrpc-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libsqlite3-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
-  gnuplot-nox openssl
+  gnuplot-nox openssl systemd
   python3 python3-grpcio python3-protobuf python3-pandas python3-ase
 )
 

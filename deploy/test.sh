@@ -4,6 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
+bash deploy/systemd/check-units.sh
 
 jobs=$(nproc 2>/dev/null || echo 2)
 
@@ -14,6 +15,8 @@ ctest --test-dir build -L unit -j "$jobs" --output-on-failure
 ctest --test-dir build -L physics --output-on-failure
 # The service end to end (real processes on loopback), one test at a time.
 ctest --test-dir build -L integration --output-on-failure
+# The server SIGKILLed at random instants during a sweep (bounded: 20 kills, minutes).
+ctest --test-dir build -L fault --output-on-failure
 
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSILOFLOW_SANITIZE=ON \
   -DSILOFLOW_BUILD_BENCH=OFF >/dev/null

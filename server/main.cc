@@ -28,6 +28,7 @@ struct Options {
   std::string db, tokens, config, tls_cert, tls_key;
   int local_workers = 0;
   int worker_threads = 1;
+  bool insecure = false;  // plain text on an address other hosts reach: the operator said so
   siloflow::server::ServiceConfig service;
 };
 
@@ -50,6 +51,30 @@ void apply_config(Options& o, const CLI::App& app) {
   take("sync_interval_ms", "--sync-interval-ms", o.service.sync_interval_ms);
   take("max_attempts", "--max-attempts", o.service.max_attempts);
   take("max_queued_per_owner", "--max-queued", o.service.max_queued_per_owner);
+  take("restart_grace_ms", "--restart-grace-ms", o.service.restart_grace_ms);
+  take("insecure", "--insecure", o.insecure);
+}
+
+// 127.0.0.0/8, ::1 and localhost: only this host can connect.
+bool is_loopback(const std::string& listen) {
+  const std::string host = listen.substr(0, listen.rfind(':'));
+  return host == "localhost" || host == "[::1]" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+// Tokens cross the network in the clear without TLS: refused unless the operator says so.
+void check_transport(const Options& o) {
+  if (!o.tls_cert.empty() || is_loopback(o.listen)) return;
+  if (!o.insecure) {
+    throw std::runtime_error(
+        "--listen " + o.listen +
+        " is reachable from other hosts, and without TLS every token crosses the network in "
+        "plain text; give --tls-cert and --tls-key, or --insecure (insecure = true in the "
+        "config) on a network you trust");
+  }
+  spdlog::warn(
+      "listening on {} WITHOUT TLS (--insecure): tokens and results cross the network "
+      "in plain text",
+      o.listen);
 }
 
 std::string read_file(const std::string& path) {
@@ -109,9 +134,14 @@ int main(int argc, char** argv) {
   app.add_option("--sync-interval-ms", o.service.sync_interval_ms, "Workers sync this often");
   app.add_option("--max-attempts", o.service.max_attempts, "Leases before a job fails");
   app.add_option("--max-queued", o.service.max_queued_per_owner, "Queued jobs per owner");
+  app.add_option("--restart-grace-ms", o.service.restart_grace_ms,
+                 "After a restart, leases out get this long to be renewed before they expire");
+  app.add_flag("--insecure", o.insecure,
+               "Serve plain text on an address other hosts reach (without TLS)");
   try {
     app.parse(argc, argv);
     apply_config(o, app);
+    check_transport(o);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {
@@ -125,6 +155,9 @@ int main(int argc, char** argv) {
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  // A file-size limit (ulimit -f, systemd's LimitFSIZE=) then fails a write like a full disk
+  // does, with an answer to the caller, instead of killing the server.
+  signal(SIGXFSZ, SIG_IGN);
 
   std::unique_ptr<siloflow::server::SiloflowState> state;
   try {
@@ -156,6 +189,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "siloflowd: cannot listen on %s\n", o.listen.c_str());
     return 1;
   }
+  state->set_health_service(server->GetHealthCheckService());
   const std::string host = o.listen.substr(0, o.listen.rfind(':'));
   const std::string address = host + ":" + std::to_string(port);
   spdlog::info("siloflowd listening on {} (store {})", address, o.db);

@@ -8,8 +8,8 @@
 #include <mutex>
 #include <random>
 
-#include "core/protocol/parameter_limits.h"
 #include "wire/cross_run_analysis.h"
+#include "wire/field_limits.h"
 #include "wire/job_key.h"
 #include "wire/spec_convert.h"
 
@@ -31,11 +31,26 @@ std::string random_id() {
   return buf;
 }
 
+// At most the first 40 bytes of a client's string, for a message or a log: input is never echoed
+// unbounded.
+std::string quoted_prefix(const std::string& text) {
+  constexpr std::size_t kShown = 40;
+  return text.size() <= kShown
+             ? text
+             : text.substr(0, kShown) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
 // The most jobs one sweep may create.
 constexpr int kMaxSweepJobs = 10000;
 
 grpc::Status invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+grpc::Status check_field_sizes(const google::protobuf::Message& request,
+                               const wire::FieldLimits& limits = wire::kRequestLimits) {
+  if (const auto e = wire::oversized_field(request, limits)) return invalid(*e);
+  return grpc::Status::OK;
 }
 
 // Validates the spec as the engine would; the message names the field, the range and the value.
@@ -45,17 +60,14 @@ grpc::Status invalid(const std::string& message) {
 grpc::Status check_spec(const v1::JobSpec& spec, const ServiceConfig& config) {
   const auto errors = wire::validate(spec);
   if (!errors.empty()) return invalid(errors.front().message());
-  const auto ds = wire::to_discharge_spec(spec);
-  const double beads = static_cast<double>(protocol::bead_count_bound(ds));
-  const double steps =
-      (ds.settle.max_time_s + ds.limits.max_time_s) / dem::resolved_time_step_s(ds.simulation);
-  if (beads * steps > config.max_bead_steps) {
+  const wire::JobCost cost = wire::job_cost(spec);
+  if (cost.bead_steps() > config.max_bead_steps) {
     char message[320];
     std::snprintf(message, sizeof message,
                   "the job asks for up to %.3g bead-steps (%.0f beads x (settle_max_time_s + "
                   "max_discharge_time_s) / time_step_s = %.3g steps), more than this server's "
                   "limit of %.3g",
-                  beads * steps, beads, steps, config.max_bead_steps);
+                  cost.bead_steps(), cost.beads, cost.steps, config.max_bead_steps);
     return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, message);
   }
   return grpc::Status::OK;
@@ -150,7 +162,74 @@ class SyncPoll {
 
 SiloflowState::SiloflowState(const std::string& db_path, TokenTable tokens, ServiceConfig config)
     : tokens_(std::move(tokens)), config_(config), store_(db_path), queue_(store_) {
+  // Before the executor runs: nothing else touches the store yet.
+  check_store_writable();
+  if (store_problem_.empty()) grant_lease_grace("the server started");
   executor_ = std::make_unique<Executor>([this] { tick(); }, std::chrono::milliseconds(100));
+}
+
+void SiloflowState::answer(grpc::ServerUnaryReactor* reactor, std::function<CallAnswer()> work) {
+  executor_->post([this, reactor, work = std::move(work)] {
+    CallAnswer status;
+    try {
+      status = work();
+    } catch (const std::exception& e) {
+      status = store_failure(e);
+    }
+    if (status) reactor->Finish(*status);
+  });
+}
+
+grpc::Status SiloflowState::store_failure(const std::exception& e) {
+  const auto* store_error = dynamic_cast<const storage::StoreError*>(&e);
+  if (store_error && !store_error->is_storage_failure()) {
+    return invalid(e.what());  // the store refused what it was asked (an unknown page token)
+  }
+  if (store_error) set_store_problem(e.what());
+  spdlog::error("a call failed in the store: {}", e.what());
+  return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                      std::string("the server's run store failed (") + e.what() +
+                          "); nothing was changed by this call, try again later");
+}
+
+void SiloflowState::set_health_service(grpc::HealthCheckServiceInterface* health) {
+  executor_->post([this, health] {
+    health_ = health;
+    if (health_) health_->SetServingStatus("siloflow.store", store_problem_.empty());
+  });
+}
+
+void SiloflowState::set_store_problem(const std::string& problem) {
+  if (problem == store_problem_) return;
+  if (problem.empty()) {
+    spdlog::info("the run store {} can be written again", store_.path());
+  } else {
+    spdlog::error("the run store {} cannot be written: {}; writes are refused, reads go on",
+                  store_.path(), problem);
+  }
+  const bool was_down = !store_problem_.empty();
+  store_problem_ = problem;
+  if (health_) health_->SetServingStatus("siloflow.store", store_problem_.empty());
+  // Leases could not be renewed while the store was down: their workers get the grace too.
+  if (was_down && problem.empty()) grant_lease_grace("the run store came back");
+}
+
+void SiloflowState::check_store_writable() {
+  try {
+    store_.probe_write();
+    set_store_problem("");
+  } catch (const storage::StoreError& e) {
+    if (e.is_storage_failure()) set_store_problem(e.what());
+    spdlog::error("the scheduler's tick failed: {}", e.what());
+  }
+}
+
+void SiloflowState::grant_lease_grace(const std::string& why) {
+  const auto leases = queue_.extend_leases(now_ms() + config_.restart_grace_ms);
+  if (leases.empty()) return;
+  graced_leases_.insert(leases.begin(), leases.end());
+  spdlog::info("{}: {} lease(s) out get {} ms to be renewed by their workers", why, leases.size(),
+               config_.restart_grace_ms);
 }
 
 SiloflowState::~SiloflowState() {
@@ -261,9 +340,18 @@ void SiloflowState::serve_polls(bool only_expired) {
   std::vector<SyncPoll*> keep;
   for (SyncPoll* p : polls_) {
     const bool gone = p->context->IsCancelled();  // never lease to a worker that has left
-    const bool got = !gone && !only_expired && lease_for(p->worker_id, p->response);
-    if (gone || got || now >= p->deadline_ms) {
-      p->reactor->Finish(grpc::Status::OK);
+    grpc::Status status = grpc::Status::OK;
+    bool answered = false;
+    if (!gone && !only_expired) {
+      try {
+        answered = lease_for(p->worker_id, p->response);
+      } catch (const std::exception& e) {
+        status = store_failure(e);
+        answered = true;
+      }
+    }
+    if (gone || answered || now >= p->deadline_ms) {
+      p->reactor->Finish(status);
       delete p;
     } else {
       keep.push_back(p);
@@ -273,37 +361,54 @@ void SiloflowState::serve_polls(bool only_expired) {
 }
 
 void SiloflowState::tick() {
-  for (const auto& job : queue_.expire(now_ms(), config_.max_attempts)) {
-    publish_state(*queue_.get(job.id));
+  if (!store_problem_.empty()) {
+    // Nothing expires while leases cannot be renewed; probe every few seconds for space.
+    if (now_ms() < next_store_probe_ms_) return;
+    next_store_probe_ms_ = now_ms() + 2000;
+    check_store_writable();
+    if (!store_problem_.empty()) return;
   }
-  serve_polls(false);
+  try {
+    for (const auto& job : queue_.expire(now_ms(), config_.max_attempts, graced_leases_)) {
+      graced_leases_.erase(job.lease_id);
+      publish_state(*queue_.get(job.id));
+    }
+    serve_polls(false);
+  } catch (const storage::StoreError& e) {
+    if (e.is_storage_failure()) set_store_problem(e.what());
+    spdlog::error("the scheduler's tick failed: {}", e.what());
+  }
 }
 
 // --- client API -----------------------------------------------------------------------------
 
-#define SILOFLOW_AUTHORIZE(worker_call)                             \
-  auto* reactor = ctx->DefaultReactor();                            \
-  const AuthResult auth = authorize(s_.tokens(), ctx, worker_call); \
-  if (!auth.identity) {                                             \
-    reactor->Finish(auth.status);                                   \
-    return reactor;                                                 \
-  }                                                                 \
+// Every unary call starts here: the caller's token, then the request's field sizes.
+#define SILOFLOW_ACCEPT(worker_call, request)                                \
+  auto* reactor = ctx->DefaultReactor();                                     \
+  const AuthResult auth = authorize(s_.tokens(), ctx, worker_call);          \
+  if (!auth.identity) {                                                      \
+    reactor->Finish(auth.status);                                            \
+    return reactor;                                                          \
+  }                                                                          \
+  if (const auto too_large = check_field_sizes(*request); !too_large.ok()) { \
+    reactor->Finish(too_large);                                              \
+    return reactor;                                                          \
+  }                                                                          \
   const Identity who = *auth.identity
 
 grpc::ServerUnaryReactor* ClientService::Submit(grpc::CallbackServerContext* ctx,
                                                 const v1::SubmitRequest* req, v1::Job* resp) {
-  SILOFLOW_AUTHORIZE(false);
+  SILOFLOW_ACCEPT(false, req);
   if (const auto status = check_spec(req->spec(), s_.config()); !status.ok()) {
     reactor->Finish(status);
     return reactor;
   }
-  s_.executor().post([this, req, resp, reactor, who] {
+  s_.answer(reactor, [this, req, resp, who]() -> CallAnswer {
     if (s_.queue().queued_count(who.user) >= s_.config().max_queued_per_owner) {
-      reactor->Finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                                   who.user + " already has " +
-                                       std::to_string(s_.config().max_queued_per_owner) +
-                                       " queued jobs, this server's limit"));
-      return;
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          who.user + " already has " +
+                              std::to_string(s_.config().max_queued_per_owner) +
+                              " queued jobs, this server's limit");
     }
     storage::NewJob job;
     job.request_id = req->request_id();
@@ -318,14 +423,14 @@ grpc::ServerUnaryReactor* ClientService::Submit(grpc::CallbackServerContext* ctx
       s_.serve_polls(false);
     }
     *resp = s_.to_proto(out.job);
-    reactor->Finish(grpc::Status::OK);
+    return grpc::Status::OK;
   });
   return reactor;
 }
 
 grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext* ctx,
                                                      const v1::SweepRequest* req, v1::Sweep* resp) {
-  SILOFLOW_AUTHORIZE(false);
+  SILOFLOW_ACCEPT(false, req);
   // The product's size first, in floating point (1e9 points must not be built to be refused).
   double points = 1.0;
   for (int n : {req->hopper_angle_deg_size(), req->orifice_radius_cm_size(), req->gap_over_d_size(),
@@ -375,16 +480,15 @@ grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext
       return reactor;
     }
   }
-  s_.executor().post([this, req, resp, reactor, who, specs] {
+  s_.answer(reactor, [this, req, resp, who, specs]() -> CallAnswer {
     // A sweep counts against its owner's queue like its jobs one by one would.
     const int queued = s_.queue().queued_count(who.user);
     if (queued + static_cast<int>(specs.size()) > s_.config().max_queued_per_owner) {
-      reactor->Finish(
-          grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       who.user + " has " + std::to_string(queued) + " jobs queued; this sweep's " +
-                           std::to_string(specs.size()) + " more would pass the limit of " +
-                           std::to_string(s_.config().max_queued_per_owner)));
-      return;
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          who.user + " has " + std::to_string(queued) +
+                              " jobs queued; this sweep's " + std::to_string(specs.size()) +
+                              " more would pass the limit of " +
+                              std::to_string(s_.config().max_queued_per_owner));
     }
     const std::string sweep_id =
         "s" + wire::fingerprint(who.user + "|" + req->request_id()).substr(0, 12);
@@ -406,7 +510,7 @@ grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext
       if (o.how == storage::SubmitOutcome::How::kCreated) s_.publish_state(o.job);
     }
     s_.serve_polls(false);
-    reactor->Finish(grpc::Status::OK);
+    return grpc::Status::OK;
   });
   return reactor;
 }
@@ -417,51 +521,60 @@ grpc::ServerWriteReactor<v1::JobEvent>* ClientService::Watch(grpc::CallbackServe
   const auto id = parse_id(req->job_id());
   auto* w = new WatchReactor(s_, id.value_or(0));
   if (!auth.identity || !id) {
-    w->fail(auth.identity ? invalid("job_id must be a job number, got '" + req->job_id() + "'")
-                          : auth.status);
+    w->fail(auth.identity
+                ? invalid("job_id must be a job number, got '" + quoted_prefix(req->job_id()) + "'")
+                : auth.status);
     return w;
   }
   s_.executor().post([this, w, id] {
-    const auto job = s_.queue().get(*id);
-    if (!job) {
-      w->fail(grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(*id)));
-      return;
-    }
-    s_.watch(*id, w);
-    // The current state first; a finished job also gets its result, and the stream ends.
-    v1::JobEvent e;
-    *e.mutable_state() = s_.to_proto(*job);
-    e.set_job_id(std::to_string(*id));
-    w->push(e, job->terminal() && job->run_id == 0);
-    if (job->terminal() && job->run_id > 0) {
-      if (const auto run = s_.store().get(job->run_id)) {
-        v1::JobEvent r;
-        *r.mutable_result() = *run;
-        r.set_job_id(std::to_string(*id));
-        w->push(r, true);
-      }
+    try {
+      start_watch(*id, w);
+    } catch (const std::exception& e) {
+      w->fail(s_.store_failure(e));
     }
   });
   return w;
 }
 
+void ClientService::start_watch(std::int64_t id, WatchReactor* w) {
+  const auto job = s_.queue().get(id);
+  if (!job) {
+    w->fail(grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(id)));
+    return;
+  }
+  s_.watch(id, w);
+  // The current state first; a finished job also gets its result, and the stream ends.
+  v1::JobEvent e;
+  *e.mutable_state() = s_.to_proto(*job);
+  e.set_job_id(std::to_string(id));
+  w->push(e, job->terminal() && job->run_id == 0);
+  if (job->terminal() && job->run_id > 0) {
+    if (const auto run = s_.store().get(job->run_id)) {
+      v1::JobEvent r;
+      *r.mutable_result() = *run;
+      r.set_job_id(std::to_string(id));
+      w->push(r, true);
+    }
+  }
+}
+
 grpc::ServerUnaryReactor* ClientService::Get(grpc::CallbackServerContext* ctx,
                                              const v1::JobRef* req, v1::Job* resp) {
-  SILOFLOW_AUTHORIZE(false);
+  SILOFLOW_ACCEPT(false, req);
   (void)who;
   const auto id = parse_id(req->job_id());
   if (!id) {
-    reactor->Finish(invalid("job_id must be a job number, got '" + req->job_id() + "'"));
+    reactor->Finish(
+        invalid("job_id must be a job number, got '" + quoted_prefix(req->job_id()) + "'"));
     return reactor;
   }
-  s_.executor().post([this, id, resp, reactor] {
+  s_.answer(reactor, [this, id, resp]() -> CallAnswer {
     const auto job = s_.queue().get(*id);
     if (!job) {
-      reactor->Finish(grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(*id)));
-      return;
+      return grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(*id));
     }
     *resp = s_.to_proto(*job);
-    reactor->Finish(grpc::Status::OK);
+    return grpc::Status::OK;
   });
   return reactor;
 }
@@ -469,8 +582,8 @@ grpc::ServerUnaryReactor* ClientService::Get(grpc::CallbackServerContext* ctx,
 grpc::ServerUnaryReactor* ClientService::List(grpc::CallbackServerContext* ctx,
                                               const v1::ListJobsRequest* req,
                                               v1::ListJobsResponse* resp) {
-  SILOFLOW_AUTHORIZE(false);
-  s_.executor().post([this, req, resp, reactor, who] {
+  SILOFLOW_ACCEPT(false, req);
+  s_.answer(reactor, [this, req, resp, who]() -> CallAnswer {
     storage::JobFilter f;
     if (req->has_state()) f.state = req->state();
     if (req->has_owner()) f.owner = req->owner();
@@ -483,35 +596,34 @@ grpc::ServerUnaryReactor* ClientService::List(grpc::CallbackServerContext* ctx,
     if (static_cast<int>(jobs.size()) == f.limit) {
       resp->set_next_page_token(std::to_string(jobs.back().id));
     }
-    reactor->Finish(grpc::Status::OK);
+    return grpc::Status::OK;
   });
   return reactor;
 }
 
 grpc::ServerUnaryReactor* ClientService::Cancel(grpc::CallbackServerContext* ctx,
                                                 const v1::JobRef* req, v1::Job* resp) {
-  SILOFLOW_AUTHORIZE(false);
+  SILOFLOW_ACCEPT(false, req);
   const auto id = parse_id(req->job_id());
   if (!id) {
-    reactor->Finish(invalid("job_id must be a job number, got '" + req->job_id() + "'"));
+    reactor->Finish(
+        invalid("job_id must be a job number, got '" + quoted_prefix(req->job_id()) + "'"));
     return reactor;
   }
-  s_.executor().post([this, id, resp, reactor, who] {
+  s_.answer(reactor, [this, id, resp, who]() -> CallAnswer {
     const auto job = s_.queue().get(*id);
     if (!job) {
-      reactor->Finish(grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(*id)));
-      return;
+      return grpc::Status(grpc::StatusCode::NOT_FOUND, "no job " + std::to_string(*id));
     }
     if (job->owner != who.user && who.role != Role::kAdmin) {
-      reactor->Finish(grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
-                                   "job " + std::to_string(*id) + " belongs to " + job->owner +
-                                       "; only its owner or an admin may cancel it"));
-      return;
+      return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                          "job " + std::to_string(*id) + " belongs to " + job->owner +
+                              "; only its owner or an admin may cancel it");
     }
     const auto after = s_.queue().cancel(*id);
     if (!job->terminal()) s_.publish_state(*after);
     *resp = s_.to_proto(*after);
-    reactor->Finish(grpc::Status::OK);
+    return grpc::Status::OK;
   });
   return reactor;
 }
@@ -519,51 +631,59 @@ grpc::ServerUnaryReactor* ClientService::Cancel(grpc::CallbackServerContext* ctx
 grpc::ServerUnaryReactor* ClientService::QueryRuns(grpc::CallbackServerContext* ctx,
                                                    const v1::QueryRunsRequest* req,
                                                    v1::QueryRunsResponse* resp) {
-  SILOFLOW_AUTHORIZE(false);
+  SILOFLOW_ACCEPT(false, req);
   (void)who;
-  s_.executor().post([this, req, resp, reactor] {
-    std::vector<v1::RunSummary> runs;
-    try {
-      runs = s_.store().query(*req, resp->mutable_next_page_token());
-    } catch (const storage::StoreError& e) {
-      reactor->Finish(invalid(e.what()));
-      return;
+  s_.answer(reactor, [this, req, resp]() -> CallAnswer {
+    for (auto& r : s_.store().query(*req, resp->mutable_next_page_token())) {
+      *resp->add_runs() = std::move(r);
     }
-    for (auto& r : runs) *resp->add_runs() = std::move(r);
-    reactor->Finish(grpc::Status::OK);
+    return grpc::Status::OK;
   });
   return reactor;
 }
 
 grpc::ServerUnaryReactor* ClientService::GetRun(grpc::CallbackServerContext* ctx,
                                                 const v1::RunRef* req, v1::RunResult* resp) {
-  SILOFLOW_AUTHORIZE(false);
+  SILOFLOW_ACCEPT(false, req);
   (void)who;
-  s_.executor().post([this, req, resp, reactor] {
+  s_.answer(reactor, [this, req, resp]() -> CallAnswer {
     const auto run = s_.store().get(req->run_id());
     if (!run) {
-      reactor->Finish(
-          grpc::Status(grpc::StatusCode::NOT_FOUND, "no run " + std::to_string(req->run_id())));
-      return;
+      return grpc::Status(grpc::StatusCode::NOT_FOUND, "no run " + std::to_string(req->run_id()));
     }
     *resp = std::move(*run);
-    reactor->Finish(grpc::Status::OK);
+    return grpc::Status::OK;
   });
   return reactor;
 }
 
 grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
                                              const v1::FitRequest* req, v1::FitResponse* resp) {
-  SILOFLOW_AUTHORIZE(false);
+  SILOFLOW_ACCEPT(false, req);
   (void)who;
-  s_.executor().post([this, req, resp, reactor] {
-    try {
-      *resp = wire::fit_runs(s_.store().query_all(req->selection()));
-    } catch (const storage::StoreError& e) {
-      reactor->Finish(invalid(e.what()));
-      return;
+  s_.answer(reactor, [this, req, resp]() -> CallAnswer {
+    *resp = wire::fit_runs(s_.store().query_all(req->selection()));
+    return grpc::Status::OK;
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* ClientService::GetServerStatus(grpc::CallbackServerContext* ctx,
+                                                         const v1::ServerStatusRequest* req,
+                                                         v1::ServerStatus* resp) {
+  SILOFLOW_ACCEPT(false, req);
+  (void)who;
+  s_.answer(reactor, [this, resp]() -> CallAnswer {
+    resp->set_store_writable(s_.store_problem().empty());
+    resp->set_store_problem(s_.store_problem());
+    resp->set_engine_version(SILOFLOW_ENGINE_VERSION);
+    resp->set_schema_version(s_.store().schema_version());
+    for (const auto& [state, count] : s_.queue().state_counts()) {
+      if (state == v1::JOB_STATE_QUEUED) resp->set_queued_jobs(count);
+      if (storage::is_active(state)) resp->set_active_jobs(resp->active_jobs() + count);
     }
-    reactor->Finish(grpc::Status::OK);
+    resp->set_stored_runs(s_.store().run_count());
+    return grpc::Status::OK;
   });
   return reactor;
 }
@@ -573,19 +693,28 @@ grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
 grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext* ctx,
                                                      const v1::SyncRequest* req,
                                                      v1::SyncResponse* resp) {
-  SILOFLOW_AUTHORIZE(true);
+  SILOFLOW_ACCEPT(true, req);
+  (void)who;
   if (req->worker_id().empty()) {
     reactor->Finish(invalid("worker_id must not be empty"));
     return reactor;
   }
-  s_.executor().post([this, ctx, req, resp, reactor, who] {
-    (void)who;
+  // A worker runs a few jobs at once; a count beyond this would lease it the whole queue.
+  constexpr int kMaxFreeSlots = 64;
+  if (req->free_slots() < 0 || req->free_slots() > kMaxFreeSlots) {
+    reactor->Finish(invalid("free_slots must be 0 to " + std::to_string(kMaxFreeSlots) + ", got " +
+                            std::to_string(req->free_slots())));
+    return reactor;
+  }
+  s_.answer(reactor, [this, ctx, req, resp, reactor]() -> CallAnswer {
     auto& q = s_.queue();
     const std::int64_t lease_ms = s_.config().sync_interval_ms + s_.config().lease_grace_ms;
     resp->set_next_sync_after_ms(s_.config().sync_interval_ms);
     for (int i = 0; i < req->executing_size(); ++i) {
       const auto& lease = req->executing(i);
-      if (!q.renew(lease.lease_id(), s_.now_ms(), lease_ms)) {
+      if (q.renew(lease.lease_id(), s_.now_ms(), lease_ms)) {
+        s_.lease_renewed(lease.lease_id());
+      } else {
         const auto job = q.by_lease(lease.lease_id());
         if (!job || job->state != v1::JOB_STATE_CANCELLED)
           *resp->add_cancel() = lease;  // lost: stop it
@@ -604,9 +733,9 @@ grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext
       // Nothing to do: hold the call until work arrives or the long-poll time passes.
       s_.add_poll(new SyncPoll{ctx, reactor, resp, req->worker_id(),
                                s_.now_ms() + s_.config().long_poll_ms});
-      return;
+      return std::nullopt;
     }
-    reactor->Finish(grpc::Status::OK);
+    return grpc::Status::OK;
   });
   return reactor;
 }
@@ -620,24 +749,41 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
   }
   void OnReadDone(bool ok) override {
     if (!ok) {
-      // The executor answers after the last chunk has been applied.
+      // The executor answers after the last chunk has been applied: the first refusal, if any.
       s_.executor().post([this] {
-        response_->set_accepted(true);
-        Finish(grpc::Status::OK);
+        response_->set_accepted(!refusal_);
+        Finish(refusal_.value_or(grpc::Status::OK));
       });
       return;
     }
     // Moved, not copied: a checkpoint chunk can be tens of MB. StartRead refills chunk_.
-    s_.executor().post([this, c = std::move(chunk_)] { apply(c); });
+    s_.executor().post([this, c = std::move(chunk_)] {
+      grpc::Status status;
+      try {
+        status = apply(c);
+      } catch (const std::exception& e) {
+        status = s_.store_failure(e);  // the worker keeps its result and retries
+      }
+      if (!status.ok() && !refusal_) refusal_ = status;
+    });
     StartRead(&chunk_);
   }
   void OnDone() override { delete this; }
 
  private:
-  void apply(const v1::ResultChunk& c) {
+  grpc::Status apply(const v1::ResultChunk& c) {
+    if (auto too_large = check_field_sizes(c, wire::kUploadLimits); !too_large.ok()) {
+      return too_large;
+    }
     auto& q = s_.queue();
     const auto job = q.by_lease(c.lease().lease_id());
-    if (!job || job->terminal()) return;  // a lost or cancelled lease: ignore its uploads
+    if (!job) {
+      // Expired and requeued, given back, or never granted: nothing of it is taken.
+      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                          "no job holds lease '" + quoted_prefix(c.lease().lease_id()) +
+                              "' (it expired, was given back, or was never granted)");
+    }
+    if (job->terminal()) return grpc::Status::OK;  // cancelled: its last uploads are moot
     if (c.has_progress()) {
       if (job->state == v1::JOB_STATE_LEASED) {
         q.mark_running(c.lease().lease_id());
@@ -677,10 +823,12 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
         s_.publish_state(*q.get(job->id));
       }
     }
+    return grpc::Status::OK;
   }
   SiloflowState& s_;
   v1::UploadResponse* response_;
   v1::ResultChunk chunk_;
+  std::optional<grpc::Status> refusal_;  // executor thread only
 };
 
 class RefusedUpload : public grpc::ServerReadReactor<v1::ResultChunk> {

@@ -8,9 +8,12 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
+
+#include <grpcpp/health_check_service_interface.h>
 
 #include "server/auth.h"
 #include "server/executor.h"
@@ -29,6 +32,10 @@ struct ServiceConfig {
   std::int64_t long_poll_ms = 2000;     // an idle worker's Synchronize waits this for work
   int max_attempts = 3;                 // leases before a job fails
   int max_queued_per_owner = 1000;
+  // After a restart, and after the store could not be written for a while, the leases that were
+  // out get this long to be renewed by their workers (whose back-off reaches 10 s) before they
+  // expire; one that expires all the same does not count as a lost attempt.
+  std::int64_t restart_grace_ms = 30000;
   // The most work one job may ask for: beads × steps (settling and discharge at their time
   // limits). Twice a default paper-scale run (1.2e5 beads, 31 s at t_c/50: 1.9e12).
   double max_bead_steps = 4e12;
@@ -39,6 +46,10 @@ struct ServiceConfig {
 
 class WatchReactor;
 class SyncPoll;
+
+// What a unary call's work on the store's thread gives back: the status to finish the call with,
+// or nullopt when the work keeps the call to finish it later (a worker's long poll).
+using CallAnswer = std::optional<grpc::Status>;
 
 // The scheduler behind the reactors: the store, the queue, the leases, the watchers and the
 // workers' long polls. Everything here runs on the executor's thread (reactors post to it and
@@ -53,6 +64,17 @@ class SiloflowState {
   const ServiceConfig& config() const { return config_; }
   Executor& executor() { return *executor_; }
 
+  // Runs `work` on the store's thread and finishes the call with what it returns. A store failure
+  // (a full disk, a read-only or vanished file) is an answer too: UNAVAILABLE with SQLite's
+  // reason, so no caller waits for its deadline; the store is then marked unwritable until a
+  // probe write succeeds again.
+  void answer(grpc::ServerUnaryReactor* reactor, std::function<CallAnswer()> work);
+  // The status a store failure is answered with; marks the store unwritable when SQLite failed.
+  grpc::Status store_failure(const std::exception& e);
+  // Reported by GetServerStatus and the gRPC health service ("siloflow.store"): set from the
+  // server's main thread once the health service exists.
+  void set_health_service(grpc::HealthCheckServiceInterface* health);
+
   // Executor thread only.
   storage::RunStore& store() { return store_; }
   storage::JobQueue& queue() { return queue_; }
@@ -66,8 +88,17 @@ class SiloflowState {
   bool lease_for(const std::string& worker_id, v1::SyncResponse* response);
   std::int64_t now_ms() const;
   void tick();
+  // Empty while the store can be written; else why not (SQLite's reason).
+  const std::string& store_problem() const { return store_problem_; }
+  // A worker renewed this lease: it no longer needs the grace.
+  void lease_renewed(const std::string& lease_id) { graced_leases_.erase(lease_id); }
 
  private:
+  // Every lease out gets config_.restart_grace_ms from now; `why` is logged.
+  void grant_lease_grace(const std::string& why);
+  // One probe write; on success after a failure the store is writable again.
+  void check_store_writable();
+  void set_store_problem(const std::string& problem);
   TokenTable tokens_;
   ServiceConfig config_;
   storage::RunStore store_;
@@ -75,6 +106,10 @@ class SiloflowState {
   std::map<std::int64_t, std::set<WatchReactor*>> watchers_;
   std::map<std::int64_t, std::int64_t> sequence_;
   std::vector<SyncPoll*> polls_;
+  std::set<std::string> graced_leases_;  // leases in their grace, not yet renewed
+  std::string store_problem_;
+  std::int64_t next_store_probe_ms_ = 0;
+  grpc::HealthCheckServiceInterface* health_ = nullptr;
   std::unique_ptr<Executor> executor_;  // last: stops first
 };
 
@@ -98,8 +133,13 @@ class ClientService final : public v1::Siloflow::CallbackService {
                                    v1::RunResult*) override;
   grpc::ServerUnaryReactor* Fit(grpc::CallbackServerContext*, const v1::FitRequest*,
                                 v1::FitResponse*) override;
+  grpc::ServerUnaryReactor* GetServerStatus(grpc::CallbackServerContext*,
+                                            const v1::ServerStatusRequest*,
+                                            v1::ServerStatus*) override;
 
  private:
+  // On the store's thread: the job's current state (and its result, if it has ended) to `w`.
+  void start_watch(std::int64_t job_id, WatchReactor* w);
   SiloflowState& s_;
 };
 

@@ -151,7 +151,25 @@ void JobQueue::mark_running(const std::string& lease_id) {
   s.bind(1, utc_now()).bind(2, lease_id).run();
 }
 
-std::vector<JobRow> JobQueue::expire(std::int64_t now_ms, int max_attempts) {
+std::set<std::string> JobQueue::extend_leases(std::int64_t until_ms) {
+  Transaction t(db_);
+  std::set<std::string> leases;
+  {
+    Statement s(db_.handle(),
+                "SELECT lease_id FROM jobs WHERE state IN " + sql_list(kActiveStates));
+    while (s.step()) leases.insert(s.text(0));
+  }
+  Statement u(db_.handle(),
+              "UPDATE jobs SET lease_expires_ms = MAX(lease_expires_ms, ?1) WHERE "
+              "state IN " +
+                  sql_list(kActiveStates));
+  u.bind(1, until_ms).run();
+  t.commit();
+  return leases;
+}
+
+std::vector<JobRow> JobQueue::expire(std::int64_t now_ms, int max_attempts,
+                                     const std::set<std::string>& not_counted) {
   Transaction t(db_);
   std::vector<JobRow> expired;
   {
@@ -163,14 +181,21 @@ std::vector<JobRow> JobQueue::expire(std::int64_t now_ms, int max_attempts) {
     while (s.step()) expired.push_back(read_job(s));
   }
   for (auto& j : expired) {
-    const bool give_up = j.attempts >= max_attempts;
+    const bool server_lost_it = not_counted.count(j.lease_id) > 0;
+    const bool give_up = !server_lost_it && j.attempts >= max_attempts;
+    if (server_lost_it) j.attempts = std::max(j.attempts - 1, 0);
     j.state = give_up ? v1::JOB_STATE_FAILED : v1::JOB_STATE_QUEUED;
     j.message = give_up ? "its worker was lost " + std::to_string(j.attempts) +
                               " times (lease expired); giving up"
-                        : "lease expired on worker " + j.worker_id + "; requeued";
+                : server_lost_it
+                    ? "worker " + j.worker_id +
+                          " did not come back after the server's outage; requeued, the attempt "
+                          "not counted"
+                    : "lease expired on worker " + j.worker_id + "; requeued";
     // A job given up drops its checkpoint; a requeued one keeps it, to resume from.
     Statement u(db_.handle(),
                 "UPDATE jobs SET state = ?1, message = ?2, lease_id = '', worker_id = '', "
+                "attempts = ?5, "
                 "checkpoint = CASE WHEN ?1 = " +
                     sql_name(v1::JOB_STATE_FAILED) +
                     " THEN NULL ELSE checkpoint END, "
@@ -179,6 +204,7 @@ std::vector<JobRow> JobQueue::expire(std::int64_t now_ms, int max_attempts) {
         .bind(2, j.message)
         .bind(3, utc_now())
         .bind(4, j.id)
+        .bind(5, static_cast<std::int64_t>(j.attempts))
         .run();
   }
   t.commit();
@@ -297,6 +323,13 @@ int JobQueue::queued_count(const std::string& owner) {
   s.bind(1, owner);
   s.step();
   return static_cast<int>(s.integer(0));
+}
+
+std::map<JobState, std::int64_t> JobQueue::state_counts() {
+  std::map<JobState, std::int64_t> counts;
+  Statement s(db_.handle(), "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  while (s.step()) counts[job_state_from_name(s.text(0))] += s.integer(1);
+  return counts;
 }
 
 }  // namespace siloflow::storage

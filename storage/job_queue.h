@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -78,8 +80,13 @@ class JobQueue {
   // False when the lease is gone (expired and requeued, or the job was cancelled).
   bool renew(const std::string& lease_id, std::int64_t now_ms, std::int64_t lease_ms);
   void mark_running(const std::string& lease_id);
-  // Leases past their time: back to the queue, or failed after max_attempts leases.
-  std::vector<JobRow> expire(std::int64_t now_ms, int max_attempts);
+  // Leases past their time: back to the queue, or failed after max_attempts leases. A lease in
+  // `not_counted` was lost to the server (a restart, a store that could not be written), not to
+  // its worker: its job is requeued and the attempt given back.
+  std::vector<JobRow> expire(std::int64_t now_ms, int max_attempts,
+                             const std::set<std::string>& not_counted = {});
+  // Every lease out now expires no earlier than `until_ms`. Returns their lease ids.
+  std::set<std::string> extend_leases(std::int64_t until_ms);
   // The run (its report, stored under the job's key and owner) and the job's end in one
   // transaction. False (and nothing written) if the lease is no longer the job's.
   // `state` must be terminal.
@@ -101,6 +108,8 @@ class JobQueue {
   std::vector<JobRow> cancelled_leases(const std::string& worker_id);
   void clear_lease(std::int64_t job_id);
   int queued_count(const std::string& owner);
+  // How many jobs are in each state.
+  std::map<JobState, std::int64_t> state_counts();
 
  private:
   SubmitOutcome submit_within(const NewJob& job);

@@ -163,6 +163,22 @@ int RunStore::schema_version() {
   return static_cast<int>(s.integer(0));
 }
 
+std::int64_t RunStore::run_count() {
+  Statement s(db_.handle(), "SELECT COUNT(*) FROM runs");
+  s.step();
+  return s.integer(0);
+}
+
+void RunStore::probe_write() {
+  db_.exec(
+      "CREATE TABLE IF NOT EXISTS store_probe (id INTEGER PRIMARY KEY CHECK (id = 1), "
+      "written_at TEXT NOT NULL)");
+  Statement s(db_.handle(),
+              "INSERT INTO store_probe (id, written_at) VALUES (1, ?1) "
+              "ON CONFLICT (id) DO UPDATE SET written_at = excluded.written_at");
+  s.bind(1, utc_now()).run();
+}
+
 void RunStore::migrate() {
   Transaction t(db_);
   const int have = schema_version();
@@ -183,7 +199,8 @@ void RunStore::migrate() {
       return report;
     });
   }
-  db_.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
+  // Only a store that changed is written: one on a full disk still opens, to be read.
+  if (have != kSchemaVersion) db_.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   t.commit();
 }
 

@@ -37,6 +37,10 @@ class RunStore {
   std::vector<v1::RunSummary> query_all(v1::QueryRunsRequest request);
   std::optional<v1::RunResult> get(std::int64_t run_id);
   int schema_version();
+  std::int64_t run_count();
+  // Writes one row of the store's own (table store_probe), so that a full disk or a read-only
+  // file shows before a finished run meets it. Throws StoreError when the write fails.
+  void probe_write();
   const std::string& path() const { return db_.path(); }
   Database& database() { return db_; }
 

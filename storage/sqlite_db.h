@@ -13,7 +13,16 @@ namespace siloflow::storage {
 
 class StoreError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  // `sqlite_code`: SQLite's extended result code when SQLite itself failed (a full disk, a
+  // read-only or vanished file, an I/O error); 0 when the store refused what it was asked (an
+  // unknown page token, an unreadable report).
+  explicit StoreError(const std::string& what, int sqlite_code = 0)
+      : std::runtime_error(what), sqlite_code_(sqlite_code) {}
+  int sqlite_code() const { return sqlite_code_; }
+  bool is_storage_failure() const { return sqlite_code_ != 0; }
+
+ private:
+  int sqlite_code_;
 };
 
 class Statement {

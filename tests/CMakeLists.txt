@@ -21,6 +21,7 @@ add_executable(unit_tests
   unit/scheduler_test.cc
   unit/spec_limits_test.cc
   unit/auth_test.cc
+  unit/field_limits_test.cc
 )
 target_link_libraries(unit_tests PRIVATE siloflow_cli_core siloflow_server GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>"
@@ -55,8 +56,10 @@ gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physic
 find_package(gRPC CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 add_executable(integration_tests integration/service_test.cc)
+find_package(SQLite3 REQUIRED)
 target_link_libraries(integration_tests PRIVATE siloflow_proto nlohmann_json::nlohmann_json
-  GTest::gtest_main)
+  SQLite::SQLite3 GTest::gtest_main)
+target_include_directories(integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(integration_tests PRIVATE
   SILOFLOWD="$<TARGET_FILE:siloflowd>"
   SILOFLOW_WORKER="$<TARGET_FILE:siloflow-worker>"
@@ -65,6 +68,19 @@ add_dependencies(integration_tests siloflowd siloflow-worker siloflow)
 siloflow_warnings(integration_tests)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 300)
+
+# Faults, bounded in count and time: the server SIGKILLed at random instants during a sweep.
+add_executable(fault_tests fault/server_kill_test.cc)
+target_link_libraries(fault_tests PRIVATE siloflow_proto nlohmann_json::nlohmann_json
+  SQLite::SQLite3 GTest::gtest_main)
+target_include_directories(fault_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(fault_tests PRIVATE
+  SILOFLOWD="$<TARGET_FILE:siloflowd>"
+  SILOFLOW_WORKER="$<TARGET_FILE:siloflow-worker>"
+  SILOFLOW_CLI="$<TARGET_FILE:siloflow>")
+add_dependencies(fault_tests siloflowd siloflow-worker siloflow)
+siloflow_warnings(fault_tests)
+gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fault TIMEOUT 600)
 
 # The Python client against a real server and worker. Debian's python3-grpcio and python3-protobuf
 # serve the system interpreter, which is therefore preferred to any other python3 on the PATH.

@@ -8,6 +8,7 @@ add_library(siloflow_wire
   job_key.cc
   cross_run_analysis.cc
   channel_credentials.cc
+  field_limits.cc
 )
 target_link_libraries(siloflow_wire PUBLIC siloflow_proto siloflow_protocol
   PRIVATE nlohmann_json::nlohmann_json)

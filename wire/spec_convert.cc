@@ -1,5 +1,7 @@
 #include "wire/spec_convert.h"
 
+#include "core/protocol/parameter_limits.h"
+
 namespace siloflow::wire {
 
 protocol::DischargeSpec to_discharge_spec(const v1::JobSpec& j) {
@@ -98,6 +100,15 @@ v1::JobSpec to_job_spec(const protocol::DischargeSpec& s, int threads) {
   j.set_frame_interval_s(s.profiles.frame_interval_s);
   if (threads > 0) j.set_threads(threads);  // else the worker's own --threads
   return j;
+}
+
+JobCost job_cost(const v1::JobSpec& valid_spec) {
+  const auto ds = to_discharge_spec(valid_spec);
+  JobCost cost;
+  cost.beads = static_cast<double>(protocol::bead_count_bound(ds));
+  cost.steps =
+      (ds.settle.max_time_s + ds.limits.max_time_s) / dem::resolved_time_step_s(ds.simulation);
+  return cost;
 }
 
 }  // namespace siloflow::wire

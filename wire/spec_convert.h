@@ -17,6 +17,16 @@ namespace siloflow::wire {
 std::vector<dem::ParameterError> validate(const v1::JobSpec& spec);
 
 protocol::DischargeSpec to_discharge_spec(const v1::JobSpec& spec);
+
+// The most work a job may ask for: its beads (a count, or the lattice sites of a fill height) ×
+// the steps of settling and discharge at their time limits. Finite for every spec that validate()
+// accepts; a server compares it with its limit.
+struct JobCost {
+  double beads = 0.0;
+  double steps = 0.0;
+  double bead_steps() const { return beads * steps; }
+};
+JobCost job_cost(const v1::JobSpec& valid_spec);
 // threads = 0 leaves the choice to the worker.
 v1::JobSpec to_job_spec(const protocol::DischargeSpec& spec, int threads);
 

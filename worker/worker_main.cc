@@ -119,12 +119,12 @@ class JobRunner : public protocol::DischargeObserver {
     conn_.authorize(*context_);
     writer_ = conn_.stub->Upload(context_.get(), &response_);
   }
-  bool close_stream() {
-    if (!writer_) return false;
+  grpc::Status close_stream() {
+    if (!writer_) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no stream");
     writer_->WritesDone();
     const auto status = writer_->Finish();
     writer_.reset();
-    return status.ok();
+    return status;
   }
   // Live chunks are best effort: a broken stream is reopened once per chunk, and a chunk lost to
   // a down server is only a display's loss. The report is retried until it lands (finish()).
@@ -141,8 +141,17 @@ class JobRunner : public protocol::DischargeObserver {
     *c.mutable_lease() = ex_.lease();
     for (int attempt = 0; !g_stopping || attempt == 0; ++attempt) {
       if (!writer_) open_stream();
-      if (writer_->Write(c) && close_stream()) return;
-      close_stream();
+      const bool written = writer_->Write(c);
+      const grpc::Status status = close_stream();
+      if (written && status.ok()) return;
+      if (status.error_code() == grpc::StatusCode::FAILED_PRECONDITION ||
+          status.error_code() == grpc::StatusCode::INVALID_ARGUMENT) {
+        // The lease is not ours any more (it expired and the job went to another worker), or the
+        // server will never take this chunk: retrying cannot help.
+        spdlog::warn("job {}: the server refused the result: {}", ex_.lease().job_id(),
+                     status.error_message());
+        return;
+      }
       const int wait_s = std::min(30, 1 << std::min(attempt, 5));
       spdlog::warn("job {}: cannot deliver the result, retrying in {} s", ex_.lease().job_id(),
                    wait_s);
@@ -284,7 +293,7 @@ int main(int argc, char** argv) {
     if (!status.ok()) {
       // Keep the jobs running; try again with back-off.
       const int wait_ms = std::min(10000, 250 << std::min(failures++, 6));
-      spdlog::warn("cannot reach {}: {} ({}); retrying in {} ms", server, status.error_message(),
+      spdlog::warn("no sync with {}: {} ({}); retrying in {} ms", server, status.error_message(),
                    static_cast<int>(status.error_code()), wait_ms);
       if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED ||
           status.error_code() == grpc::StatusCode::PERMISSION_DENIED) {

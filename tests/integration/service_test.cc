@@ -1,197 +1,14 @@
 // The service for real: siloflowd and siloflow-worker processes on loopback (free ports), a real
 // SQLite file, the CLI and the gRPC API. Each test starts its own server and stops it.
-#include <fcntl.h>
-#include <grpcpp/grpcpp.h>
-#include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <array>
-#include <chrono>
-#include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <regex>
-#include <sstream>
-#include <thread>
-
-#include "siloflow/v1/siloflow.grpc.pb.h"
-
-extern char** environ;
+#include "tests/integration/cluster.h"
 
 namespace {
 
-namespace fs = std::filesystem;
+using namespace siloflow::testing;
 using namespace std::chrono_literals;
+namespace fs = std::filesystem;
 using siloflow::v1::Siloflow;
-
-pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0) << args[0];
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
-// The processes whose parent is `parent` (from /proc/PID/stat: "pid (comm) state ppid ...").
-std::vector<pid_t> children_of(pid_t parent) {
-  std::vector<pid_t> out;
-  for (const auto& entry : fs::directory_iterator("/proc")) {
-    const std::string name = entry.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream stat(entry.path() / "stat");
-    std::string text((std::istreambuf_iterator<char>(stat)), {});
-    const auto close = text.rfind(')');
-    if (close == std::string::npos) continue;
-    std::istringstream rest(text.substr(close + 1));
-    std::string state;
-    pid_t ppid = 0;
-    rest >> state >> ppid;
-    if (ppid == parent) out.push_back(static_cast<pid_t>(std::stoi(name)));
-  }
-  return out;
-}
-
-int wait_exit(pid_t pid, std::chrono::seconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(20ms);
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
-  return -2;
-}
-
-struct Outcome {
-  int status;
-  std::string out;
-};
-
-class Cluster : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("siloflow_it_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    std::ofstream(dir_ / "tokens.txt") << "# TOKEN USER ROLE\n"
-                                          "tok-ana ana user\ntok-ben ben user\n"
-                                          "tok-root root admin\ntok-w worker1 worker\n";
-    fs::permissions(dir_ / "tokens.txt", fs::perms::owner_read | fs::perms::owner_write);
-    std::ofstream(dir_ / "worker.token") << "tok-w\n";
-    start_server();
-  }
-  void TearDown() override {
-    for (pid_t w : workers_) kill(w, SIGKILL), waitpid(w, nullptr, 0);
-    if (server_ > 0) {
-      kill(server_, SIGTERM);
-      EXPECT_EQ(wait_exit(server_, 10s), 0) << "siloflowd should exit 0 on SIGTERM";
-    }
-    fs::remove_all(dir_);
-  }
-  void start_server(const std::vector<std::string>& extra = {}) {
-    const std::string log = (dir_ / "server.log").string();
-    fs::remove(log);
-    std::vector<std::string> args = {SILOFLOWD,
-                                     "--listen",
-                                     "127.0.0.1:0",
-                                     "--db",
-                                     (dir_ / "runs.sqlite").string(),
-                                     "--tokens",
-                                     (dir_ / "tokens.txt").string(),
-                                     "--lease-grace-ms",
-                                     "1000",
-                                     "--sync-interval-ms",
-                                     "300"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    server_ = spawn(args, log);
-    const std::regex listening("listening on (127\\.0\\.0\\.1:[0-9]+)");
-    for (int i = 0; i < 200 && address_.empty(); ++i) {
-      std::ifstream in(log);
-      const std::string text((std::istreambuf_iterator<char>(in)), {});
-      std::smatch m;
-      if (std::regex_search(text, m, listening)) address_ = m[1];
-      std::this_thread::sleep_for(50ms);
-    }
-    ASSERT_FALSE(address_.empty()) << "siloflowd did not say where it listens";
-    stub_ = Siloflow::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
-  }
-  pid_t start_worker(const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> args = {
-        SILOFLOW_WORKER, "--server", address_, "--token-file", (dir_ / "worker.token").string(),
-        "--threads",     "1"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    const pid_t pid = spawn(args, (dir_ / "worker.log").string());
-    workers_.push_back(pid);
-    return pid;
-  }
-  Outcome cli(const std::string& args, const std::string& token = "tok-ana") {
-    const std::string command = "SILOFLOW_SERVER=" + address_ + " SILOFLOW_TOKEN=" + token + " " +
-                                SILOFLOW_CLI + " " + args + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    std::string out;
-    std::array<char, 4096> buf{};
-    while (pipe && fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-    const int raw = pipe ? pclose(pipe) : -1;
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
-  }
-  static siloflow::v1::JobSpec tiny(int blocks = 4) {
-    siloflow::v1::JobSpec s;
-    s.set_width_cm(3.0);
-    s.set_orifice_radius_cm(0.4);
-    s.set_bead_count(500);
-    s.set_reinject(true);
-    s.set_blocks(blocks);
-    s.set_settle_max_time_s(0.05);
-    return s;
-  }
-  grpc::Status call_submit(const std::string& token, const siloflow::v1::SubmitRequest& req,
-                           siloflow::v1::Job* job) {
-    grpc::ClientContext ctx;
-    if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
-    // Every request gets an answer: a check that spun would come back DEADLINE_EXCEEDED.
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-    return stub_->Submit(&ctx, req, job);
-  }
-  siloflow::v1::Job get(const std::string& id) {
-    grpc::ClientContext ctx;
-    ctx.AddMetadata("authorization", "Bearer tok-ana");
-    siloflow::v1::JobRef ref;
-    ref.set_job_id(id);
-    siloflow::v1::Job job;
-    EXPECT_TRUE(stub_->Get(&ctx, ref, &job).ok());
-    return job;
-  }
-  siloflow::v1::Job wait_for(const std::string& id, std::chrono::seconds limit) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    siloflow::v1::Job job;
-    while (std::chrono::steady_clock::now() < end) {
-      job = get(id);
-      if (job.state() >= siloflow::v1::JOB_STATE_SUCCEEDED) return job;
-      std::this_thread::sleep_for(100ms);
-    }
-    return job;
-  }
-
-  fs::path dir_;
-  pid_t server_ = 0;
-  std::vector<pid_t> workers_;
-  std::string address_;
-  std::unique_ptr<Siloflow::Stub> stub_;
-};
+using siloflow::v1::SiloflowWorker;
 
 TEST_F(Cluster, SubmitWatchStoreAndQuery) {
   start_worker();
@@ -553,6 +370,146 @@ TEST_F(Cluster, ATerminatedWorkerGivesItsJobBackAndAnotherResumesIt) {
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_EQ(runs[0]["state"], "measured");
   EXPECT_EQ(runs[0]["blocks_measured"], 24);
+}
+
+// The server's store on a full disk, made with a file-size limit on the server process
+// (prlimit: no root needed; siloflowd ignores SIGXFSZ, so a write past it fails as on a full
+// disk). A finished run arrives while nothing can be written: every call is answered, the worker
+// keeps its result and retries, reads go on, the health status says why, and once space returns
+// the run lands with nothing lost and no attempt spent.
+TEST_F(Cluster, AFullDiskIsAnsweredAndNothingStoredIsLost) {
+  start_worker();
+  siloflow::v1::SubmitRequest req;
+  *req.mutable_spec() = tiny();
+  siloflow::v1::Job first;
+  ASSERT_TRUE(call_submit("tok-ana", req, &first).ok());
+  ASSERT_EQ(wait_for(first.job_id(), 60s).state(), siloflow::v1::JOB_STATE_SUCCEEDED);
+  req.mutable_spec()->set_seed(5);
+  siloflow::v1::Job job;
+  ASSERT_TRUE(call_submit("tok-ana", req, &job).ok());
+  for (int i = 0; i < 300 && get(job.job_id()).state() != siloflow::v1::JOB_STATE_RUNNING; ++i) {
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_EQ(get(job.job_id()).state(), siloflow::v1::JOB_STATE_RUNNING);
+
+  // The disk fills: no file of the server's may grow, nor be written at all.
+  rlimit full{0, RLIM_INFINITY};
+  ASSERT_EQ(prlimit(server_, RLIMIT_FSIZE, &full, nullptr), 0) << std::strerror(errno);
+  siloflow::v1::SubmitRequest other = req;
+  other.mutable_spec()->set_seed(7);
+  siloflow::v1::Job refused;
+  const auto status = call_submit("tok-ana", other, &refused);  // answered within 10 s
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE) << status.error_message();
+  EXPECT_NE(status.error_message().find("run store"), std::string::npos) << status.error_message();
+  const auto said = cli("config");
+  EXPECT_EQ(said.status, 1) << said.out;
+  EXPECT_NE(said.out.find("server store NOT WRITABLE"), std::string::npos) << said.out;
+  // Reads go on: the stored run and the queue.
+  const auto listed = cli("runs --json");
+  ASSERT_EQ(listed.status, 0) << listed.out;
+  EXPECT_EQ(nlohmann::json::parse(listed.out).size(), 1u);
+  EXPECT_EQ(get(first.job_id()).state(), siloflow::v1::JOB_STATE_SUCCEEDED);
+  // The run finishes while the disk is full: its upload is refused, and the worker keeps it.
+  auto worker_log = [&] {
+    std::ifstream in(dir_ / "worker.log");
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+  };
+  for (int i = 0;
+       i < 900 && worker_log().find("cannot deliver the result, retrying") == std::string::npos;
+       ++i) {
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_NE(worker_log().find("cannot deliver the result, retrying"), std::string::npos)
+      << worker_log();
+  EXPECT_EQ(get(job.job_id()).state(), siloflow::v1::JOB_STATE_RUNNING) << "nothing can change";
+
+  // Space returns: within a probe's period the store takes writes, and the retried result lands.
+  rlimit room{RLIM_INFINITY, RLIM_INFINITY};
+  ASSERT_EQ(prlimit(server_, RLIMIT_FSIZE, &room, nullptr), 0) << std::strerror(errno);
+  const auto done = wait_for(job.job_id(), 90s);
+  EXPECT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
+  EXPECT_EQ(done.attempts(), 1) << "the store's outage must not cost the job an attempt";
+  EXPECT_EQ(cli("config").status, 0);
+  ASSERT_TRUE(call_submit("tok-ana", other, &refused).ok());
+
+  kill(server_, SIGTERM);
+  EXPECT_EQ(wait_exit(server_, 10s), 0) << "siloflowd should stop on SIGTERM after the outage";
+  server_ = 0;
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "runs.sqlite").c_str(), &db), SQLITE_OK);
+  auto scalar = [&](const char* sql) {
+    sqlite3_stmt* st = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &st, nullptr), SQLITE_OK) << sql;
+    std::string out = sqlite3_step(st) == SQLITE_ROW
+                          ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0))
+                          : "";
+    sqlite3_finalize(st);
+    return out;
+  };
+  EXPECT_EQ(scalar("PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(scalar("SELECT COUNT(*) FROM runs"), "2");
+  sqlite3_close(db);
+}
+
+// A worker's upload for a lease it does not hold is refused with the reason, and so is a request
+// whose fields are too large; neither is echoed back whole, and the server answers the next call
+// at once.
+TEST_F(Cluster, RefusesForgedUploadsAndOversizedFields) {
+  auto channel = grpc::CreateChannel(address_, grpc::InsecureChannelCredentials());
+  auto worker = SiloflowWorker::NewStub(channel);
+  grpc::ClientContext ctx;
+  ctx.AddMetadata("authorization", "Bearer tok-w");
+  ctx.set_deadline(std::chrono::system_clock::now() + 10s);
+  siloflow::v1::UploadResponse response;
+  auto writer = worker->Upload(&ctx, &response);
+  siloflow::v1::ResultChunk chunk;
+  chunk.mutable_lease()->set_lease_id("0123456789abcdef");
+  chunk.mutable_lease()->set_job_id("1");
+  chunk.mutable_report()->mutable_discharge()->set_ended_by("measured");
+  writer->Write(chunk);
+  writer->WritesDone();
+  const auto forged = writer->Finish();
+  EXPECT_EQ(forged.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << forged.error_message();
+  EXPECT_NE(forged.error_message().find("no job holds lease"), std::string::npos);
+  EXPECT_FALSE(response.accepted());
+  EXPECT_TRUE(nlohmann::json::parse(cli("runs --json").out).empty()) << "nothing stored";
+
+  // The 10 MB job_id that once stalled the connection for 30 s.
+  const auto start = std::chrono::steady_clock::now();
+  grpc::ClientContext big;
+  big.AddMetadata("authorization", "Bearer tok-ana");
+  big.set_deadline(std::chrono::system_clock::now() + 10s);
+  siloflow::v1::JobRef ref;
+  ref.set_job_id(std::string(10 << 20, '7'));
+  siloflow::v1::Job job;
+  const auto refused = stub_->Get(&big, ref, &job);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(refused.error_message(), "job_id: 10485760 bytes, more than the limit of 1024");
+  siloflow::v1::SubmitRequest submit;
+  *submit.mutable_spec() = tiny();
+  siloflow::v1::Job queued;
+  ASSERT_TRUE(call_submit("tok-ana", submit, &queued).ok());
+  // Generous for a loaded 2-core machine; the stall it guards against was 30 s and then 23 s.
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+  std::ifstream log(dir_ / "server.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_EQ(text.find("7777777777777777777777777777777777777777777777777777"), std::string::npos)
+      << "the oversized id must not reach the log";
+}
+
+// Tokens would cross the network in plain text: an address other hosts reach needs TLS, or the
+// operator's explicit --insecure.
+TEST_F(Cluster, RefusesPlainTextOnAnAddressOtherHostsReach) {
+  const std::string log = (dir_ / "public.log").string();
+  const pid_t pid =
+      spawn({SILOFLOWD, "--listen", "0.0.0.0:0", "--db", (dir_ / "other.sqlite").string(),
+             "--tokens", (dir_ / "tokens.txt").string()},
+            log);
+  EXPECT_EQ(wait_exit(pid, 10s), 2);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("--tls-cert and --tls-key, or --insecure"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir_ / "other.sqlite")) << "refused before anything was opened";
 }
 
 TEST_F(Cluster, AKilledServerRestartsWithItsRunsAndQueue) {

@@ -87,5 +87,52 @@ TEST_F(Scheduler, ALostLeaseExpiresOnTheClockAndRequeuesThenFails) {
   }
 }
 
+// A server that restarts while a worker holds a lease: the worker, backing off, comes back later
+// than the lease's few seconds. The restarted server gives the lease restart_grace_ms; a renewal
+// inside it keeps the job where it runs, and a lease that expires all the same is requeued with
+// its attempt given back, because the server lost it, not the worker.
+TEST_F(Scheduler, ARestartedServerGivesLeasesAGraceAndCountsNoAttemptLostToIt) {
+  std::int64_t kept = 0, lost = 0;
+  std::string kept_lease;
+  on_executor([&] {
+    for (auto* id : {&kept, &lost}) {
+      storage::NewJob j;
+      j.job_key = "k" + std::to_string(id == &kept), j.owner = "ana";
+      j.spec = v1::JobSpec().SerializeAsString();
+      *id = state_->queue().submit(j).job.id;
+      v1::SyncResponse response;
+      ASSERT_TRUE(state_->lease_for("w1", &response));
+      if (id == &kept) kept_lease = response.execute(0).lease().lease_id();
+    }
+  });
+  ASSERT_EQ(job(kept).attempts, 1);
+  // The server goes away for 4 s, longer than a lease; then it starts again on the same store.
+  state_.reset();
+  now_ += 4000;
+  ASSERT_GT(4000, lease_ms());
+  state_ = std::make_unique<SiloflowState>(path_, TokenTable{}, config_);
+  on_executor([&] { state_->tick(); });
+  EXPECT_EQ(job(kept).state, v1::JOB_STATE_LEASED) << "expired at once after the restart";
+  EXPECT_EQ(job(lost).state, v1::JOB_STATE_LEASED);
+  // One worker comes back within the grace and renews; the other never does.
+  on_executor([&] {
+    ASSERT_TRUE(state_->queue().renew(kept_lease, now_, lease_ms()));
+    state_->lease_renewed(kept_lease);
+  });
+  now_ += config_.restart_grace_ms + 1;
+  on_executor([&] { state_->tick(); });
+  const auto requeued = job(lost);
+  EXPECT_EQ(requeued.state, v1::JOB_STATE_QUEUED);
+  EXPECT_EQ(requeued.attempts, 0) << "a lease lost to the restart must not count";
+  EXPECT_NE(requeued.message.find("after the server's outage"), std::string::npos)
+      << requeued.message;
+  // The renewed lease is an ordinary one again: it expired here too (not renewed since), and
+  // that loss is the worker's, counted.
+  const auto after = job(kept);
+  EXPECT_EQ(after.state, v1::JOB_STATE_QUEUED);
+  EXPECT_EQ(after.attempts, 1);
+  EXPECT_NE(after.message.find("lease expired on worker w1"), std::string::npos) << after.message;
+}
+
 }  // namespace
 }  // namespace siloflow::server

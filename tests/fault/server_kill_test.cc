@@ -1,0 +1,123 @@
+// The server SIGKILLed at random instants while two workers drain a sweep and a client keeps
+// submitting: during submits, leases, uploads and checkpoint writes. Restarted each time on the
+// same store and port. At the end every job exists once and has finished, no run is lost or
+// stored twice, no job is left leased, and SQLite's integrity check passes. The instants come from
+// a fixed seed, so a failure can be replayed; the count and the time are bounded.
+#include <random>
+
+#include "tests/integration/cluster.h"
+
+namespace {
+
+using namespace siloflow::testing;
+using namespace std::chrono_literals;
+
+constexpr int kKills = 20;
+constexpr int kSweepSeeds = 4;
+
+class ServerKills : public Cluster {
+ protected:
+  void SetUp() override {
+    listen_ = "127.0.0.1:" + std::to_string(free_port());
+    Cluster::SetUp();
+  }
+  // Submits until the server answers, as a user's retry would: the same request_id each time,
+  // so a submit that landed before a kill is found again, never doubled.
+  std::string submit_until_answered(const siloflow::v1::SubmitRequest& req) {
+    for (int i = 0; i < 600; ++i) {
+      siloflow::v1::Job job;
+      if (call_submit("tok-ana", req, &job).ok()) return job.job_id();
+      std::this_thread::sleep_for(100ms);
+    }
+    ADD_FAILURE() << "no answer to submit " << req.request_id();
+    return "";
+  }
+  void kill_and_restart() {
+    kill(server_, SIGKILL);
+    waitpid(server_, nullptr, 0);
+    address_.clear();
+    start_server();
+  }
+  std::string sql_scalar(const std::string& sql) {
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open((dir_ / "runs.sqlite").c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
+    std::string out = sqlite3_step(st) == SQLITE_ROW
+                          ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0))
+                          : "";
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return out;
+  }
+};
+
+TEST_F(ServerKills, EveryJobFinishesOnceAndNoRunIsLostOrDoubled) {
+  start_worker({"--checkpoint-interval", "0.3"});
+  start_worker({"--checkpoint-interval", "0.3"});
+  siloflow::v1::SweepRequest sweep;
+  sweep.set_request_id("fault-sweep");
+  *sweep.mutable_base() = tiny(2);
+  for (int seed = 1; seed <= kSweepSeeds; ++seed) sweep.add_seeds(seed);
+  {
+    grpc::ClientContext ctx;
+    ctx.AddMetadata("authorization", "Bearer tok-ana");
+    siloflow::v1::Sweep out;
+    ASSERT_TRUE(stub_->SubmitSweep(&ctx, sweep, &out).ok());
+    ASSERT_EQ(out.job_ids_size(), kSweepSeeds);
+  }
+  std::mt19937 rng(20261216);
+  std::uniform_int_distribution<int> pause_ms(150, 1500);
+  std::set<std::string> submitted;  // the single jobs, by request_id
+  for (int k = 0; k < kKills; ++k) {
+    SCOPED_TRACE("kill " + std::to_string(k));
+    if (k % 3 == 0) {  // a submit that the next kill may interrupt
+      siloflow::v1::SubmitRequest req;
+      req.set_request_id("single-" + std::to_string(k));
+      *req.mutable_spec() = tiny(2);
+      req.mutable_spec()->set_seed(100 + k);
+      submit_until_answered(req);
+      submitted.insert(req.request_id());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(rng)));
+    kill_and_restart();
+  }
+  // Every submit again, as a client that never heard its answer would: no new job may appear.
+  for (int k = 0; k < kKills; k += 3) {
+    siloflow::v1::SubmitRequest req;
+    req.set_request_id("single-" + std::to_string(k));
+    *req.mutable_spec() = tiny(2);
+    req.mutable_spec()->set_seed(100 + k);
+    submit_until_answered(req);
+  }
+  const int expected_jobs = kSweepSeeds + static_cast<int>(submitted.size());
+  // Then the workers drain the queue.
+  const auto end = std::chrono::steady_clock::now() + 300s;
+  nlohmann::json jobs;
+  while (std::chrono::steady_clock::now() < end) {
+    jobs = nlohmann::json::parse(cli("jobs --json").out);
+    int finished = 0;
+    for (const auto& j : jobs) finished += j["state"] == "succeeded";
+    if (finished == expected_jobs) break;
+    std::this_thread::sleep_for(500ms);
+  }
+  ASSERT_EQ(static_cast<int>(jobs.size()), expected_jobs) << jobs.dump(1);
+  std::set<std::int64_t> run_ids;
+  for (const auto& j : jobs) {
+    EXPECT_EQ(j["state"], "succeeded") << j.dump();
+    run_ids.insert(j["run_id"].get<std::int64_t>());
+  }
+  EXPECT_EQ(static_cast<int>(run_ids.size()), expected_jobs) << "each job has a run of its own";
+  kill(server_, SIGTERM);
+  EXPECT_EQ(wait_exit(server_, 10s), 0);
+  server_ = 0;
+  EXPECT_EQ(sql_scalar("PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM runs"), std::to_string(expected_jobs))
+      << "a run stored twice, or one lost";
+  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM jobs WHERE state IN ('leased', 'running')"), "0");
+  std::ifstream log(dir_ / "server.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find("lease(s) out get"), std::string::npos) << "no restart found a lease out";
+}
+
+}  // namespace

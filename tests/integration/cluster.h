@@ -1,0 +1,223 @@
+// The harness of the service's end-to-end tests: real siloflowd and siloflow-worker processes on
+// loopback (free ports), a real SQLite file in a folder of the test's own, the CLI and the gRPC
+// API. Each test starts its own server and stops it.
+#pragma once
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sqlite3.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "siloflow/v1/siloflow.grpc.pb.h"
+
+extern char** environ;
+
+namespace siloflow::testing {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using siloflow::v1::Siloflow;
+using siloflow::v1::SiloflowWorker;
+
+inline pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0) << args[0];
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+// The processes whose parent is `parent` (from /proc/PID/stat: "pid (comm) state ppid ...").
+inline std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string text((std::istreambuf_iterator<char>(stat)), {});
+    const auto close = text.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(text.substr(close + 1));
+    std::string state;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent) out.push_back(static_cast<pid_t>(std::stoi(name)));
+  }
+  return out;
+}
+
+inline int wait_exit(pid_t pid, std::chrono::seconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(20ms);
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  return -2;
+}
+
+struct Outcome {
+  int status;
+  std::string out;
+};
+
+class Cluster : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("siloflow_it_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "tokens.txt") << "# TOKEN USER ROLE\n"
+                                          "tok-ana ana user\ntok-ben ben user\n"
+                                          "tok-root root admin\ntok-w worker1 worker\n";
+    fs::permissions(dir_ / "tokens.txt", fs::perms::owner_read | fs::perms::owner_write);
+    std::ofstream(dir_ / "worker.token") << "tok-w\n";
+    start_server();
+  }
+  void TearDown() override {
+    for (pid_t w : workers_) kill(w, SIGKILL), waitpid(w, nullptr, 0);
+    if (server_ > 0) {
+      kill(server_, SIGTERM);
+      EXPECT_EQ(wait_exit(server_, 10s), 0) << "siloflowd should exit 0 on SIGTERM";
+    }
+    // SILOFLOW_KEEP_TEST_DIRS=1 keeps the logs and the store of each test, to read after it.
+    if (!std::getenv("SILOFLOW_KEEP_TEST_DIRS")) fs::remove_all(dir_);
+  }
+  void start_server(const std::vector<std::string>& extra = {}) {
+    const std::string log = (dir_ / "server.log").string();
+    fs::remove(log);
+    std::vector<std::string> args = {SILOFLOWD,
+                                     "--listen",
+                                     listen_,
+                                     "--db",
+                                     (dir_ / "runs.sqlite").string(),
+                                     "--tokens",
+                                     (dir_ / "tokens.txt").string(),
+                                     "--lease-grace-ms",
+                                     "1000",
+                                     "--sync-interval-ms",
+                                     "300"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    server_ = spawn(args, log);
+    const std::regex listening("listening on (127\\.0\\.0\\.1:[0-9]+)");
+    for (int i = 0; i < 200 && address_.empty(); ++i) {
+      std::ifstream in(log);
+      const std::string text((std::istreambuf_iterator<char>(in)), {});
+      std::smatch m;
+      if (std::regex_search(text, m, listening)) address_ = m[1];
+      std::this_thread::sleep_for(50ms);
+    }
+    ASSERT_FALSE(address_.empty()) << "siloflowd did not say where it listens";
+    stub_ = Siloflow::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
+  }
+  pid_t start_worker(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {
+        SILOFLOW_WORKER, "--server", address_, "--token-file", (dir_ / "worker.token").string(),
+        "--threads",     "1"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const pid_t pid = spawn(args, (dir_ / "worker.log").string());
+    workers_.push_back(pid);
+    return pid;
+  }
+  Outcome cli(const std::string& args, const std::string& token = "tok-ana") {
+    const std::string command = "SILOFLOW_SERVER=" + address_ + " SILOFLOW_TOKEN=" + token + " " +
+                                SILOFLOW_CLI + " " + args + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    std::string out;
+    std::array<char, 4096> buf{};
+    while (pipe && fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+    const int raw = pipe ? pclose(pipe) : -1;
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+  }
+  static siloflow::v1::JobSpec tiny(int blocks = 4) {
+    siloflow::v1::JobSpec s;
+    s.set_width_cm(3.0);
+    s.set_orifice_radius_cm(0.4);
+    s.set_bead_count(500);
+    s.set_reinject(true);
+    s.set_blocks(blocks);
+    s.set_settle_max_time_s(0.05);
+    return s;
+  }
+  grpc::Status call_submit(const std::string& token, const siloflow::v1::SubmitRequest& req,
+                           siloflow::v1::Job* job) {
+    grpc::ClientContext ctx;
+    if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+    // Every request gets an answer: a check that spun would come back DEADLINE_EXCEEDED.
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    return stub_->Submit(&ctx, req, job);
+  }
+  siloflow::v1::Job get(const std::string& id) {
+    grpc::ClientContext ctx;
+    ctx.AddMetadata("authorization", "Bearer tok-ana");
+    siloflow::v1::JobRef ref;
+    ref.set_job_id(id);
+    siloflow::v1::Job job;
+    EXPECT_TRUE(stub_->Get(&ctx, ref, &job).ok());
+    return job;
+  }
+  siloflow::v1::Job wait_for(const std::string& id, std::chrono::seconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    siloflow::v1::Job job;
+    while (std::chrono::steady_clock::now() < end) {
+      job = get(id);
+      if (job.state() >= siloflow::v1::JOB_STATE_SUCCEEDED) return job;
+      std::this_thread::sleep_for(100ms);
+    }
+    return job;
+  }
+
+  // A free port on loopback, found by binding port 0: for a server restarted where its workers
+  // look for it.
+  static int free_port() {
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t n = sizeof a;
+    EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    EXPECT_EQ(getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n), 0);
+    close(fd);
+    return ntohs(a.sin_port);
+  }
+
+  fs::path dir_;
+  std::string listen_ = "127.0.0.1:0";  // port 0: any free port, a new one at each start
+  pid_t server_ = 0;
+  std::vector<pid_t> workers_;
+  std::string address_;
+  std::unique_ptr<Siloflow::Stub> stub_;
+};
+
+}  // namespace siloflow::testing
