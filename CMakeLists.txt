@@ -14,6 +14,7 @@ option(SILOFLOW_NATIVE "Tune for this machine's CPU (-march=native); results sta
 option(SILOFLOW_BUILD_TESTS "Build the tests" ON)
 option(SILOFLOW_BUILD_BENCH "Build the benchmarks" ON)
 option(SILOFLOW_FUZZ "Build the libFuzzer targets (clang; with ASan and UBSan)" OFF)
+option(SILOFLOW_TSAN "Build with ThreadSanitizer" OFF)
 
 # Reproducibility: a run's trajectory must not depend on whether the compiler fused a multiply-add,
 # so that the same seed gives the same numbers on every worker built from this tree.
@@ -27,6 +28,10 @@ endif()
 if(SILOFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(SILOFLOW_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 if(SILOFLOW_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -42,8 +47,10 @@ function(siloflow_warnings target)
   # -Wrestrict is off: GCC 12 at -O3 reports std::string concatenations falsely (GCC bug 105329).
   # -Wpsabi is off: it notes that 32-byte SIMD lanes (core/dem/simd.h) would pass differently
   # between compilers without AVX; they never cross a library boundary.
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror -Wno-restrict
-    -Wno-psabi)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror -Wno-psabi)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
 endfunction()
 
 find_package(Threads REQUIRED)

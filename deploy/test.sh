@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Installs what the build needs, builds siloflow, and runs every test: the release build's unit and
-# physics and integration tests, then the unit tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# Installs what the build needs, builds siloflow, and runs every test: the systemd units' check, the
+# release build's unit, physics, integration and fault tests, the unit tests again under
+# AddressSanitizer + UndefinedBehaviorSanitizer, and a short libFuzzer run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash deploy/install-deps.sh
+bash deploy/install-deps.sh --test
 bash deploy/systemd/check-units.sh
 
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -23,3 +24,12 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSILOFLOW_SANITIZE=O
 cmake --build build-asan -j "$jobs" --target unit_tests siloflow
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan -L unit -j "$jobs" --output-on-failure
+
+# libFuzzer over request validation and spec canonicalisation (clang, with ASan and UBSan): 60 s,
+# every input within 5 s. A longer run: the same binary with a larger -max_total_time.
+cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DSILOFLOW_FUZZ=ON -DSILOFLOW_BUILD_TESTS=OFF -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
+cmake --build build-fuzz -j "$jobs" --target request_fuzzer
+mkdir -p build-fuzz/corpus
+build-fuzz/tests/fuzz/request_fuzzer -max_total_time=60 -timeout=5 -rss_limit_mb=2048 \
+  -print_final_stats=1 build-fuzz/corpus

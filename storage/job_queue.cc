@@ -63,7 +63,8 @@ SubmitOutcome JobQueue::submit_within(const NewJob& n) {
     if (n.request_id.empty()) return;
     Statement s(db_.handle(),
                 "INSERT INTO submissions (request_id, job_id, owner, created_at) "
-                "VALUES (?1, ?2, ?3, ?4)");
+                "VALUES (?1, ?2, ?3, ?4) ON CONFLICT (owner, job_id) DO UPDATE SET "
+                "request_id = excluded.request_id, created_at = excluded.created_at");
     s.bind(1, n.request_id).bind(2, job_id).bind(3, n.owner).bind(4, utc_now()).run();
   };
   if (!n.request_id.empty()) {

@@ -105,6 +105,15 @@ ALTER TABLE runs RENAME COLUMN wall_friction TO plate_friction;
 ALTER TABLE runs RENAME COLUMN flow_rate_beads_per_s TO flow_rate_mean_beads_per_s;
 ALTER TABLE runs ADD COLUMN report BLOB NOT NULL DEFAULT x'';
 )sql",
+    // 5: one submission per owner and job. A deduplicated submit replaces its owner's earlier
+    // request id for the job instead of adding a row, so repeated submits of the same work keep
+    // the table bounded by jobs x owners (a retry of a replaced id finds the same job again by
+    // its key).
+    R"sql(
+DELETE FROM submissions WHERE rowid NOT IN
+  (SELECT MAX(rowid) FROM submissions GROUP BY owner, job_id);
+CREATE UNIQUE INDEX submissions_by_owner_job ON submissions (owner, job_id);
+)sql",
 };
 
 }  // namespace

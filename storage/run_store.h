@@ -14,7 +14,7 @@
 
 namespace siloflow::storage {
 
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 
 class RunStore {
  public:

@@ -41,19 +41,27 @@ template <typename Record>
   return v;
 }
 
+// GCC's __builtin_shuffle takes a mask vector, clang's __builtin_shufflevector constant indices:
+// the same exact shuffle under either (clang builds the fuzzer and the thread-sanitizer tests).
+#if defined(__clang__)
+#define SILOFLOW_SHUFFLE(a, b, i0, i1, i2, i3) __builtin_shufflevector(a, b, i0, i1, i2, i3)
+#else
+#define SILOFLOW_SHUFFLE(a, b, i0, i1, i2, i3) __builtin_shuffle(a, b, Mask{i0, i1, i2, i3})
+#endif
+
 // Four rows of four doubles to four columns: row k's element c lands in lane k of column c.
 [[gnu::always_inline]] inline void transpose(const Lanes (&row)[kLanes], Lanes (&column)[kLanes]) {
   static_assert(kLanes == 4, "the transpose is written for four lanes");
-  const Mask even{0, 4, 2, 6}, odd{1, 5, 3, 7}, low{0, 1, 4, 5}, high{2, 3, 6, 7};
-  const Lanes t0 = __builtin_shuffle(row[0], row[1], even);
-  const Lanes t1 = __builtin_shuffle(row[0], row[1], odd);
-  const Lanes t2 = __builtin_shuffle(row[2], row[3], even);
-  const Lanes t3 = __builtin_shuffle(row[2], row[3], odd);
-  column[0] = __builtin_shuffle(t0, t2, low);
-  column[1] = __builtin_shuffle(t1, t3, low);
-  column[2] = __builtin_shuffle(t0, t2, high);
-  column[3] = __builtin_shuffle(t1, t3, high);
+  const Lanes t0 = SILOFLOW_SHUFFLE(row[0], row[1], 0, 4, 2, 6);
+  const Lanes t1 = SILOFLOW_SHUFFLE(row[0], row[1], 1, 5, 3, 7);
+  const Lanes t2 = SILOFLOW_SHUFFLE(row[2], row[3], 0, 4, 2, 6);
+  const Lanes t3 = SILOFLOW_SHUFFLE(row[2], row[3], 1, 5, 3, 7);
+  column[0] = SILOFLOW_SHUFFLE(t0, t2, 0, 1, 4, 5);
+  column[1] = SILOFLOW_SHUFFLE(t1, t3, 0, 1, 4, 5);
+  column[2] = SILOFLOW_SHUFFLE(t0, t2, 2, 3, 6, 7);
+  column[3] = SILOFLOW_SHUFFLE(t1, t3, 2, 3, 6, 7);
 }
+#undef SILOFLOW_SHUFFLE
 
 [[gnu::always_inline]] inline double max_lane(Lanes a) {
   double m = a[0];

@@ -24,7 +24,7 @@ left_open=(
 
 if ! command -v systemd-analyze >/dev/null 2>&1; then
   echo "check-units: systemd-analyze not found; it is in Debian's systemd package" \
-    "(deploy/install-deps.sh installs it)" >&2
+    "(deploy/install-deps.sh --test installs it)" >&2
   exit 1
 fi
 

@@ -67,6 +67,23 @@ TEST_F(JobQueueTest, IdenticalWorkAttachesWhileRunningAndIsCachedWhenDone) {
   EXPECT_EQ(queue_->submit(fresh).how, SubmitOutcome::How::kCreated);
 }
 
+// A load probe's repeated deduplicated submits (each with a new request id) grew the submissions
+// table from 12 to 8818 rows. One row per owner and job: the latest request id replaces the
+// owner's earlier one, and a retry of a replaced id still finds the same job by its key.
+TEST_F(JobQueueTest, RepeatedDeduplicatedSubmitsKeepOneRowPerOwnerAndJob) {
+  const auto first = queue_->submit(job("k1", "ana", "r0"));
+  for (int i = 1; i <= 50; ++i) {
+    const auto again = queue_->submit(job("k1", i % 2 ? "ana" : "ben", "r" + std::to_string(i)));
+    EXPECT_EQ(again.job.id, first.job.id);
+  }
+  Statement count(store_->database().handle(), "SELECT COUNT(*) FROM submissions");
+  ASSERT_TRUE(count.step());
+  EXPECT_EQ(count.integer(0), 2) << "one row for ana, one for ben";
+  const auto retried = queue_->submit(job("k1", "ana", "r0"));  // replaced long ago
+  EXPECT_EQ(retried.job.id, first.job.id);
+  EXPECT_EQ(queue_->list({}).size(), 1u);
+}
+
 TEST_F(JobQueueTest, LeasesByPriorityThenFairlyAcrossOwners) {
   queue_->submit(job("a1", "ana"));
   queue_->submit(job("a2", "ana"));

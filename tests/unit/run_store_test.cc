@@ -219,6 +219,8 @@ CREATE TABLE profile_bins (run_id INTEGER NOT NULL REFERENCES runs (id) ON DELET
   vz_cm_s REAL NOT NULL, vx_cm_s REAL NOT NULL, count INTEGER NOT NULL,
   PRIMARY KEY (run_id, bin));
 CREATE TABLE jobs (id INTEGER PRIMARY KEY, run_id INTEGER REFERENCES runs (id));
+CREATE TABLE submissions (request_id TEXT PRIMARY KEY, job_id INTEGER NOT NULL REFERENCES jobs (id),
+  owner TEXT NOT NULL, created_at TEXT NOT NULL);
 INSERT INTO runs VALUES (7, 'k7', '2026-01-02T03:04:05Z', 'ana', 'measured', 30, 1.5, 1.1, 0.23,
   10, 7979, 12345, '0.1.0', 6996, 780, 0.41, 0.2, 0.65, 61.5, '{}', '{
   "engine_version": "0.1.0", "seed": 12345, "threads": 2,
@@ -246,11 +248,21 @@ INSERT INTO runs VALUES (7, 'k7', '2026-01-02T03:04:05Z', 'ana', 'measured', 30,
   "snapshots_written": 0, "steps": 800000, "sim_time_s": 1.6, "wall_time_s": 30}');
 INSERT INTO flow_blocks VALUES (7, 0, 0.1, 0.1114, 7000), (7, 1, 0.1114, 0.1229, 6992);
 INSERT INTO jobs VALUES (1, 7);
+INSERT INTO submissions VALUES ('r1', 1, 'ana', '2026-01-02T03:04:05Z'),
+  ('r2', 1, 'ana', '2026-01-02T03:04:06Z'), ('r3', 1, 'ben', '2026-01-02T03:04:07Z');
 PRAGMA user_version = 3;
 )sql");
   }
   RunStore store(path_);
-  EXPECT_EQ(store.schema_version(), 4);
+  EXPECT_EQ(store.schema_version(), kSchemaVersion);
+  {
+    // Schema 5 keeps one submission per owner and job: the latest.
+    Statement s(store.database().handle(),
+                "SELECT group_concat(request_id) FROM (SELECT request_id FROM submissions "
+                "ORDER BY request_id)");
+    ASSERT_TRUE(s.step());
+    EXPECT_EQ(s.text(0), "r2,r3");
+  }
   const auto run = store.get(7);
   ASSERT_TRUE(run);
   const auto& row = run->summary();
