@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what the build needs, builds siloflow, and runs every test: the systemd units' check, the
 # release build's unit, physics, integration and fault tests, the unit tests again under
-# AddressSanitizer + UndefinedBehaviorSanitizer, and a short libFuzzer run.
+# AddressSanitizer + UndefinedBehaviorSanitizer, the threaded ones under ThreadSanitizer, and a
+# short libFuzzer run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh --test
@@ -24,6 +25,14 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSILOFLOW_SANITIZE=O
 cmake --build build-asan -j "$jobs" --target unit_tests siloflow
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan -L unit -j "$jobs" --output-on-failure
+
+# ThreadSanitizer over the engine's team of threads (1 and 2 threads bitwise the same, checkpoints)
+# and the server's store thread with its scheduler. A report fails the run (exit status 66).
+cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSILOFLOW_TSAN=ON \
+  -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
+cmake --build build-tsan -j "$jobs" --target unit_tests
+TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/unit_tests \
+  --gtest_filter='Determinism.*:Checkpoint.*:Scheduler.*'
 
 # libFuzzer over request validation and spec canonicalisation (clang, with ASan and UBSan): 60 s,
 # every input within 5 s. A longer run: the same binary with a larger -max_total_time.

@@ -272,6 +272,7 @@ double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size
 void Simulation::Impl::watch_crossings(int tid) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   const std::size_t b = begin(tid), e = end(tid);
+  ts.pending_seen = !pending.empty();
   ts.watch_pending.clear();
   for (std::uint32_t q = 0; q < pending.size(); ++q) {
     if (pending[q].index >= b && pending[q].index < e) ts.watch_pending.push_back(q);
@@ -336,14 +337,22 @@ void Simulation::Impl::body(int tid, std::int64_t steps) {
       if (scratch[t].bad_index != kNone) return;
       maxd2 = std::max(maxd2, scratch[t].max_displacement2);
     }
-    if (tid == 0) {
-      pending.clear();
-      for (auto& ts : scratch) {
-        for (auto& pc : ts.pending) {
-          pc.sequence = static_cast<std::uint32_t>(pending.size());
-          pending.push_back(pc);
+    // Thread 0 gathers the step's crossings into `pending`, which every thread reads first
+    // thing in its sweep: a barrier in between whenever the list changes (a thread's crossings
+    // to add, or last step's to clear). Few steps have a crossing, so few pay for it.
+    bool gather = scratch[static_cast<std::size_t>(tid)].pending_seen;
+    for (const auto& ts : scratch) gather = gather || !ts.pending.empty();
+    if (gather) {
+      if (tid == 0) {
+        pending.clear();
+        for (auto& ts : scratch) {
+          for (auto& pc : ts.pending) {
+            pc.sequence = static_cast<std::uint32_t>(pending.size());
+            pending.push_back(pc);
+          }
         }
       }
+      team.barrier();
     }
     if (rebuild_needed || maxd2 > trigger2) rebuild(tid);
     const bool last = s + 1 == steps;

@@ -53,6 +53,9 @@ struct alignas(64) ThreadScratch {
   // places in Impl::pending, and the beads' state at the end of the step.
   std::vector<std::uint32_t> watch_bead, watch_pending;
   std::vector<StepEnd> watched;
+  // Impl::pending was not empty when this thread last read it: the next step must clear it, behind
+  // a barrier. Every thread read the same list, so every thread holds the same flag.
+  bool pending_seen = false;
 };
 
 }  // namespace detail
