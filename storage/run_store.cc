@@ -113,6 +113,29 @@ ALTER TABLE runs ADD COLUMN report BLOB NOT NULL DEFAULT x'';
 DELETE FROM submissions WHERE rowid NOT IN
   (SELECT MAX(rowid) FROM submissions GROUP BY owner, job_id);
 CREATE UNIQUE INDEX submissions_by_owner_job ON submissions (owner, job_id);
+-- The four parameters a query ranges over, in an R*Tree: a box query touches the runs in the box,
+-- where an index on (β, R, ε, μ_w) can only range over β (a query over 10^5 runs: 1 ms, not 7).
+-- Its coordinates are 32-bit floats rounded outwards, so it finds a superset that the exact
+-- filters on runs then narrow. Triggers keep it in step with the runs table.
+CREATE VIRTUAL TABLE runs_box USING rtree(run_id, hopper_angle_lo, hopper_angle_hi,
+  orifice_radius_lo, orifice_radius_hi, gap_lo, gap_hi, plate_friction_lo, plate_friction_hi);
+INSERT INTO runs_box SELECT run_id, hopper_angle_deg, hopper_angle_deg, orifice_radius_cm,
+  orifice_radius_cm, gap_over_d, gap_over_d, plate_friction, plate_friction FROM runs;
+CREATE TRIGGER runs_box_insert AFTER INSERT ON runs BEGIN
+  INSERT INTO runs_box VALUES (new.run_id, new.hopper_angle_deg, new.hopper_angle_deg,
+    new.orifice_radius_cm, new.orifice_radius_cm, new.gap_over_d, new.gap_over_d,
+    new.plate_friction, new.plate_friction);
+END;
+CREATE TRIGGER runs_box_update AFTER UPDATE OF hopper_angle_deg, orifice_radius_cm, gap_over_d,
+  plate_friction ON runs BEGIN
+  UPDATE runs_box SET hopper_angle_lo = new.hopper_angle_deg, hopper_angle_hi = new.hopper_angle_deg,
+    orifice_radius_lo = new.orifice_radius_cm, orifice_radius_hi = new.orifice_radius_cm,
+    gap_lo = new.gap_over_d, gap_hi = new.gap_over_d, plate_friction_lo = new.plate_friction,
+    plate_friction_hi = new.plate_friction WHERE run_id = new.run_id;
+END;
+CREATE TRIGGER runs_box_delete AFTER DELETE ON runs BEGIN
+  DELETE FROM runs_box WHERE run_id = old.run_id;
+END;
 )sql",
 };
 
@@ -304,17 +327,23 @@ std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q,
   int next = 2;
   std::vector<std::pair<int, double>> reals;
   std::vector<std::pair<int, std::string>> texts;
-  auto range = [&](const char* column, bool has, const v1::Range& r) {
+  // Each range twice: on the R*Tree of the parameters (runs_box: the candidates, fast) and on
+  // the runs themselves (exact). Both with the same bound parameters.
+  std::string box;
+  auto range = [&](const char* column, const char* box_column, bool has, const v1::Range& r) {
     if (!has) return;
-    sql += std::string(" AND ") + column + " BETWEEN ?" + std::to_string(next) + " AND ?" +
-           std::to_string(next + 1);
+    const std::string lo = "?" + std::to_string(next), hi = "?" + std::to_string(next + 1);
+    sql += std::string(" AND ") + column + " BETWEEN " + lo + " AND " + hi;
+    box += std::string(box.empty() ? "" : " AND ") + box_column + "_hi >= " + lo + " AND " +
+           box_column + "_lo <= " + hi;
     reals.push_back({next++, r.lo() - tolerance(r.lo())});
     reals.push_back({next++, r.hi() + tolerance(r.hi())});
   };
-  range("hopper_angle_deg", q.has_hopper_angle_deg(), q.hopper_angle_deg());
-  range("orifice_radius_cm", q.has_orifice_radius_cm(), q.orifice_radius_cm());
-  range("gap_over_d", q.has_gap_over_d(), q.gap_over_d());
-  range("plate_friction", q.has_plate_friction(), q.plate_friction());
+  range("hopper_angle_deg", "hopper_angle", q.has_hopper_angle_deg(), q.hopper_angle_deg());
+  range("orifice_radius_cm", "orifice_radius", q.has_orifice_radius_cm(), q.orifice_radius_cm());
+  range("gap_over_d", "gap", q.has_gap_over_d(), q.gap_over_d());
+  range("plate_friction", "plate_friction", q.has_plate_friction(), q.plate_friction());
+  if (!box.empty()) sql += " AND run_id IN (SELECT run_id FROM runs_box WHERE " + box + ")";
   auto equals = [&](const char* column, bool has, const std::string& v) {
     if (!has) return;
     sql += std::string(" AND ") + column + " = ?" + std::to_string(next);

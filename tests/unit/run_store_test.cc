@@ -263,6 +263,19 @@ PRAGMA user_version = 3;
     ASSERT_TRUE(s.step());
     EXPECT_EQ(s.text(0), "r2,r3");
   }
+  {
+    // ... and the R*Tree of the parameters holds the migrated run: a box query finds it.
+    v1::QueryRunsRequest q;
+    q.mutable_hopper_angle_deg()->set_lo(30);
+    q.mutable_hopper_angle_deg()->set_hi(30);
+    q.mutable_orifice_radius_cm()->set_lo(1.4);
+    q.mutable_orifice_radius_cm()->set_hi(1.6);
+    const auto found = store.query(q);
+    ASSERT_EQ(found.size(), 1u);
+    EXPECT_EQ(found[0].run_id(), 7);
+    q.mutable_orifice_radius_cm()->set_lo(1.51);  // just past it: not found
+    EXPECT_TRUE(store.query(q).empty());
+  }
   const auto run = store.get(7);
   ASSERT_TRUE(run);
   const auto& row = run->summary();
