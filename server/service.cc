@@ -362,7 +362,9 @@ void SiloflowState::serve_polls(bool only_expired) {
 
 void SiloflowState::tick() {
   if (!store_problem_.empty()) {
-    // Nothing expires while leases cannot be renewed; probe every few seconds for space.
+    // Nothing expires while leases cannot be renewed, and nothing is leased; idle workers' long
+    // polls are still answered when they end. Probe every few seconds for space.
+    serve_polls(true);
     if (now_ms() < next_store_probe_ms_) return;
     next_store_probe_ms_ = now_ms() + 2000;
     check_store_writable();
