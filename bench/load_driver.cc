@@ -130,7 +130,7 @@ class Load {
   }
 
   void client(int c, Clock::time_point end) {
-    // Eight clients share a channel, as the users of one lab machine would.
+    // A channel per client, as separate users' CLIs would have.
     auto channel = grpc::CreateChannel(server_, grpc::InsecureChannelCredentials());
     auto stub = v1::Siloflow::NewStub(channel);
     std::mt19937_64 rng(1000 + c);

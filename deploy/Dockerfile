@@ -19,8 +19,10 @@ COPY --from=build /src/build/server/siloflowd /src/build/worker/siloflow-worker 
 # tokens file every user may read.
 VOLUME /var/lib/siloflow
 EXPOSE 7421
-# Inside the container siloflowd listens on every address, so it needs TLS or --insecure: add
-# "--tls-cert", "/var/lib/siloflow/server.crt", "--tls-key", "/var/lib/siloflow/server.key" with
-# the files in the volume, or run it with "--insecure" on a network you trust.
+# Inside the container siloflowd listens on every address, which needs TLS or --insecure. The
+# default is plain text for a trusted network; for TLS run the image with the arguments
+# --tls-cert /var/lib/siloflow/server.crt --tls-key /var/lib/siloflow/server.key (files in the
+# volume) instead.
 ENTRYPOINT ["siloflowd", "--listen", "0.0.0.0:7421", "--db", "/var/lib/siloflow/runs.sqlite", \
             "--tokens", "/var/lib/siloflow/tokens.txt"]
+CMD ["--insecure"]

@@ -28,11 +28,21 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 
 # ThreadSanitizer over the engine's team of threads (1 and 2 threads bitwise the same, checkpoints)
 # and the server's store thread with its scheduler. A report fails the run (exit status 66).
-cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSILOFLOW_TSAN=ON \
-  -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
-cmake --build build-tsan -j "$jobs" --target unit_tests
-TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/unit_tests \
-  --gtest_filter='Determinism.*:Checkpoint.*:Scheduler.*'
+# Some kernels' address-space layout (vm.mmap_rnd_bits above 28) defeats GCC 12's TSan runtime:
+# a two-line program says whether this host can run it at all.
+tsan_probe=$(mktemp -d)
+printf 'int main() { return 0; }\n' >"$tsan_probe/p.cc"
+if g++ -fsanitize=thread "$tsan_probe/p.cc" -o "$tsan_probe/p" && "$tsan_probe/p"; then
+  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSILOFLOW_TSAN=ON \
+    -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
+  cmake --build build-tsan -j "$jobs" --target unit_tests
+  TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/unit_tests \
+    --gtest_filter='Determinism.*:Checkpoint.*:Scheduler.*'
+else
+  echo "test.sh: ThreadSanitizer cannot run on this host (vm.mmap_rnd_bits =" \
+    "$(cat /proc/sys/vm/mmap_rnd_bits 2>/dev/null || echo unknown)); its run is skipped" >&2
+fi
+rm -rf "$tsan_probe"
 
 # libFuzzer over request validation and spec canonicalisation (clang, with ASan and UBSan): 60 s,
 # every input within 5 s. A longer run: the same binary with a larger -max_total_time.

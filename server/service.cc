@@ -181,15 +181,27 @@ void SiloflowState::answer(grpc::ServerUnaryReactor* reactor, std::function<Call
 }
 
 grpc::Status SiloflowState::store_failure(const std::exception& e) {
-  const auto* store_error = dynamic_cast<const storage::StoreError*>(&e);
-  if (store_error && !store_error->is_storage_failure()) {
+  const auto* error = dynamic_cast<const storage::StoreError*>(&e);
+  if (error && !error->is_storage_failure()) {
     return invalid(e.what());  // the store refused what it was asked (an unknown page token)
   }
-  if (store_error) set_store_problem(e.what());
   spdlog::error("a call failed in the store: {}", e.what());
-  return grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                      std::string("the server's run store failed (") + e.what() +
-                          "); nothing was changed by this call, try again later");
+  if (error && error->cannot_write()) {
+    set_store_problem(e.what());
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        std::string("the server's run store cannot be written (") + e.what() +
+                            "); nothing was stored by this call, try again later");
+  }
+  if (error && error->busy()) {
+    return grpc::Status(
+        grpc::StatusCode::UNAVAILABLE,
+        std::string("the server's run store is busy (") + e.what() + "); try again");
+  }
+  if (error && error->corrupt()) {
+    return grpc::Status(grpc::StatusCode::DATA_LOSS,
+                        std::string("the server's run store is damaged: ") + e.what());
+  }
+  return grpc::Status(grpc::StatusCode::INTERNAL, std::string("the server failed: ") + e.what());
 }
 
 void SiloflowState::set_health_service(grpc::HealthCheckServiceInterface* health) {
@@ -208,10 +220,15 @@ void SiloflowState::set_store_problem(const std::string& problem) {
                   store_.path(), problem);
   }
   const bool was_down = !store_problem_.empty();
+  if (!was_down) store_down_since_ms_ = now_ms();
   store_problem_ = problem;
   if (health_) health_->SetServingStatus("siloflow.store", store_problem_.empty());
-  // Leases could not be renewed while the store was down: their workers get the grace too.
-  if (was_down && problem.empty()) grant_lease_grace("the run store came back");
+  // Leases could not be renewed while the store was down: after an outage longer than a lease,
+  // their workers get the grace too (once per outage, however often a probe flaps).
+  const std::int64_t lease_ms = config_.sync_interval_ms + config_.lease_grace_ms;
+  if (was_down && problem.empty() && now_ms() - store_down_since_ms_ > lease_ms) {
+    grant_lease_grace("the run store came back");
+  }
 }
 
 void SiloflowState::check_store_writable() {
@@ -219,8 +236,8 @@ void SiloflowState::check_store_writable() {
     store_.probe_write();
     set_store_problem("");
   } catch (const storage::StoreError& e) {
-    if (e.is_storage_failure()) set_store_problem(e.what());
-    spdlog::error("the scheduler's tick failed: {}", e.what());
+    if (e.cannot_write()) set_store_problem(e.what());
+    spdlog::error("expiring leases failed: {}", e.what());
   }
 }
 
@@ -377,8 +394,8 @@ void SiloflowState::tick() {
     }
     serve_polls(false);
   } catch (const storage::StoreError& e) {
-    if (e.is_storage_failure()) set_store_problem(e.what());
-    spdlog::error("the scheduler's tick failed: {}", e.what());
+    if (e.cannot_write()) set_store_problem(e.what());
+    spdlog::error("expiring leases failed: {}", e.what());
   }
 }
 

@@ -109,6 +109,7 @@ class SiloflowState {
   std::set<std::string> graced_leases_;  // leases in their grace, not yet renewed
   std::string store_problem_;
   std::int64_t next_store_probe_ms_ = 0;
+  std::int64_t store_down_since_ms_ = 0;
   grpc::HealthCheckServiceInterface* health_ = nullptr;
   std::unique_ptr<Executor> executor_;  // last: stops first
 };

@@ -63,8 +63,7 @@ SubmitOutcome JobQueue::submit_within(const NewJob& n) {
     if (n.request_id.empty()) return;
     Statement s(db_.handle(),
                 "INSERT INTO submissions (request_id, job_id, owner, created_at) "
-                "VALUES (?1, ?2, ?3, ?4) ON CONFLICT (owner, job_id) DO UPDATE SET "
-                "request_id = excluded.request_id, created_at = excluded.created_at");
+                "VALUES (?1, ?2, ?3, ?4) ON CONFLICT (owner, job_id) DO NOTHING");
     s.bind(1, n.request_id).bind(2, job_id).bind(3, n.owner).bind(4, utc_now()).run();
   };
   if (!n.request_id.empty()) {
@@ -222,7 +221,9 @@ bool JobQueue::finish(const std::string& lease_id, JobState state, const v1::Run
   std::int64_t run_id = 0;
   if (report) run_id = store_.insert_within(*report, job->job_key, job->owner);
   Statement s(db_.handle(),
-              "UPDATE jobs SET state = ?1, run_id = NULLIF(?2, 0), message = ?3, lease_id = '', "
+              // The lease id stays: a worker's retried delivery of this result (its answer lost
+              // to a restart) is then known as its own and answered as delivered.
+              "UPDATE jobs SET state = ?1, run_id = NULLIF(?2, 0), message = ?3, "
               "checkpoint = NULL, updated_at = ?4 WHERE id = ?5");
   s.bind(1, std::string(job_state_name(state)))
       .bind(2, run_id)

@@ -105,13 +105,14 @@ ALTER TABLE runs RENAME COLUMN wall_friction TO plate_friction;
 ALTER TABLE runs RENAME COLUMN flow_rate_beads_per_s TO flow_rate_mean_beads_per_s;
 ALTER TABLE runs ADD COLUMN report BLOB NOT NULL DEFAULT x'';
 )sql",
-    // 5: one submission per owner and job. A deduplicated submit replaces its owner's earlier
-    // request id for the job instead of adding a row, so repeated submits of the same work keep
-    // the table bounded by jobs x owners (a retry of a replaced id finds the same job again by
-    // its key).
+    // 5: one submission per owner and job. The owner's first request id for a job is kept (the
+    // one that created it, when it did); a later deduplicated submit of the same work adds no row,
+    // so the table is bounded by jobs x owners, and its retry finds the same job again by its key.
     R"sql(
 DELETE FROM submissions WHERE rowid NOT IN
-  (SELECT MAX(rowid) FROM submissions GROUP BY owner, job_id);
+  (SELECT MIN(rowid) FROM submissions GROUP BY owner, job_id);
+CREATE TABLE IF NOT EXISTS store_probe (id INTEGER PRIMARY KEY CHECK (id = 1),
+  written_at TEXT NOT NULL);
 CREATE UNIQUE INDEX submissions_by_owner_job ON submissions (owner, job_id);
 -- The four parameters a query ranges over, in an R*Tree: a box query touches the runs in the box,
 -- where an index on (β, R, ε, μ_w) can only range over β (a query over 10^5 runs: 1 ms, not 7).
@@ -202,9 +203,6 @@ std::int64_t RunStore::run_count() {
 }
 
 void RunStore::probe_write() {
-  db_.exec(
-      "CREATE TABLE IF NOT EXISTS store_probe (id INTEGER PRIMARY KEY CHECK (id = 1), "
-      "written_at TEXT NOT NULL)");
   Statement s(db_.handle(),
               "INSERT INTO store_probe (id, written_at) VALUES (1, ?1) "
               "ON CONFLICT (id) DO UPDATE SET written_at = excluded.written_at");

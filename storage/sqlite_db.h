@@ -20,6 +20,22 @@ class StoreError : public std::runtime_error {
       : std::runtime_error(what), sqlite_code_(sqlite_code) {}
   int sqlite_code() const { return sqlite_code_; }
   bool is_storage_failure() const { return sqlite_code_ != 0; }
+  // The file cannot take writes now: a full disk or file-size limit, an I/O error, a read-only
+  // or vanished file. Space or a remount may bring it back.
+  bool cannot_write() const {
+    const int primary = sqlite_code_ & 0xff;
+    return primary == SQLITE_FULL || primary == SQLITE_IOERR || primary == SQLITE_READONLY ||
+           primary == SQLITE_CANTOPEN;
+  }
+  // Another connection holds the lock past the busy timeout: try again.
+  bool busy() const {
+    const int primary = sqlite_code_ & 0xff;
+    return primary == SQLITE_BUSY || primary == SQLITE_LOCKED;
+  }
+  bool corrupt() const {
+    const int primary = sqlite_code_ & 0xff;
+    return primary == SQLITE_CORRUPT || primary == SQLITE_NOTADB;
+  }
 
  private:
   int sqlite_code_;

@@ -139,6 +139,9 @@ class JobRunner : public protocol::DischargeObserver {
   }
   void finish(v1::ResultChunk c) {
     *c.mutable_lease() = ex_.lease();
+    // A stream of its own: the live stream's answer may carry a refusal of an earlier chunk (a
+    // checkpoint the server could not store), which is not this chunk's.
+    if (writer_) close_stream();
     for (int attempt = 0; !g_stopping || attempt == 0; ++attempt) {
       if (!writer_) open_stream();
       const bool written = writer_->Write(c);
@@ -192,7 +195,8 @@ class JobRunner : public protocol::DischargeObserver {
                      protocol::to_string(result.end), result.flow.mean_beads_per_s);
       }
     } catch (const std::exception& e) {
-      last.set_failure(e.what());
+      // Within the server's limit on an upload's strings (wire/field_limits.h).
+      last.set_failure(std::string(e.what()).substr(0, 4096));
       spdlog::error("job {}: failed: {}", ex_.lease().job_id(), e.what());
     }
     if (!cancelled_) finish(last);

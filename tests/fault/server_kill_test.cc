@@ -19,14 +19,22 @@ class ServerKills : public Cluster {
  protected:
   void SetUp() override {
     listen_ = "127.0.0.1:" + std::to_string(free_port());
+    // Restarts are the fault here, not slow workers: a lease long enough for a worker starved of
+    // the two cores for a while.
+    lease_grace_ms_ = "5000";
     Cluster::SetUp();
   }
   // Submits until the server answers, as a user's retry would: the same request_id each time,
   // so a submit that landed before a kill is found again, never doubled.
+  // Its own channel to the fixed address: it may run on a thread of its own across a restart.
   std::string submit_until_answered(const siloflow::v1::SubmitRequest& req) {
+    auto stub = Siloflow::NewStub(grpc::CreateChannel(listen_, grpc::InsecureChannelCredentials()));
     for (int i = 0; i < 600; ++i) {
+      grpc::ClientContext ctx;
+      ctx.AddMetadata("authorization", "Bearer tok-ana");
+      ctx.set_deadline(std::chrono::system_clock::now() + 10s);
       siloflow::v1::Job job;
-      if (call_submit("tok-ana", req, &job).ok()) return job.job_id();
+      if (stub->Submit(&ctx, req, &job).ok()) return job.job_id();
       std::this_thread::sleep_for(100ms);
     }
     ADD_FAILURE() << "no answer to submit " << req.request_id();
@@ -71,16 +79,18 @@ TEST_F(ServerKills, EveryJobFinishesOnceAndNoRunIsLostOrDoubled) {
   std::set<std::string> submitted;  // the single jobs, by request_id
   for (int k = 0; k < kKills; ++k) {
     SCOPED_TRACE("kill " + std::to_string(k));
-    if (k % 3 == 0) {  // a submit that the next kill may interrupt
+    std::thread submitter;
+    if (k % 3 == 0) {  // a submit racing the kill: before it, across it, or after the restart
       siloflow::v1::SubmitRequest req;
       req.set_request_id("single-" + std::to_string(k));
       *req.mutable_spec() = tiny(2);
       req.mutable_spec()->set_seed(100 + k);
-      submit_until_answered(req);
       submitted.insert(req.request_id());
+      submitter = std::thread([this, req] { submit_until_answered(req); });
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(rng)));
     kill_and_restart();
+    if (submitter.joinable()) submitter.join();
   }
   // Every submit again, as a client that never heard its answer would: no new job may appear.
   for (int k = 0; k < kKills; k += 3) {
@@ -115,9 +125,8 @@ TEST_F(ServerKills, EveryJobFinishesOnceAndNoRunIsLostOrDoubled) {
   EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM runs"), std::to_string(expected_jobs))
       << "a run stored twice, or one lost";
   EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM jobs WHERE state IN ('leased', 'running')"), "0");
-  std::ifstream log(dir_ / "server.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), {});
-  EXPECT_NE(text.find("lease(s) out get"), std::string::npos) << "no restart found a lease out";
+  EXPECT_NE(server_logs().find("lease(s) out get"), std::string::npos)
+      << "no restart found a lease out";
 }
 
 }  // namespace

@@ -115,8 +115,9 @@ class Cluster : public ::testing::Test {
     if (!std::getenv("SILOFLOW_KEEP_TEST_DIRS")) fs::remove_all(dir_);
   }
   void start_server(const std::vector<std::string>& extra = {}) {
+    // Each start its own log: the one before a restart is kept as server.log.N.
     const std::string log = (dir_ / "server.log").string();
-    fs::remove(log);
+    if (fs::exists(log)) fs::rename(log, log + "." + std::to_string(++restarts_));
     std::vector<std::string> args = {SILOFLOWD,
                                      "--listen",
                                      listen_,
@@ -125,7 +126,7 @@ class Cluster : public ::testing::Test {
                                      "--tokens",
                                      (dir_ / "tokens.txt").string(),
                                      "--lease-grace-ms",
-                                     "1000",
+                                     lease_grace_ms_,
                                      "--sync-interval-ms",
                                      "300"};
     args.insert(args.end(), extra.begin(), extra.end());
@@ -198,22 +199,38 @@ class Cluster : public ::testing::Test {
     return job;
   }
 
-  // A free port on loopback, found by binding port 0: for a server restarted where its workers
-  // look for it.
+  // A free port on loopback for a server restarted where its workers look for it: below the
+  // ephemeral range (32768 up), so no outgoing connection takes it while the server is down.
   static int free_port() {
-    const int fd = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t n = sizeof a;
-    EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    EXPECT_EQ(getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n), 0);
-    close(fd);
-    return ntohs(a.sin_port);
+    for (int port = 20000 + getpid() % 10000; port < 32768; port += 7) {
+      const int fd = socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in a{};
+      a.sin_family = AF_INET;
+      a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      a.sin_port = htons(static_cast<std::uint16_t>(port));
+      const bool free = bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+      close(fd);
+      if (free) return port;
+    }
+    ADD_FAILURE() << "no free port below 32768";
+    return 0;
+  }
+  // Every log this test's servers wrote, oldest first.
+  std::string server_logs() const {
+    std::string text;
+    for (int i = 1; i <= restarts_ + 1; ++i) {
+      const fs::path p =
+          dir_ / (i <= restarts_ ? "server.log." + std::to_string(i) : std::string("server.log"));
+      std::ifstream in(p);
+      text += std::string((std::istreambuf_iterator<char>(in)), {});
+    }
+    return text;
   }
 
   fs::path dir_;
-  std::string listen_ = "127.0.0.1:0";  // port 0: any free port, a new one at each start
+  std::string listen_ = "127.0.0.1:0";   // port 0: any free port, a new one at each start
+  std::string lease_grace_ms_ = "1000";  // short, so that lease tests do not wait
+  int restarts_ = 0;
   pid_t server_ = 0;
   std::vector<pid_t> workers_;
   std::string address_;

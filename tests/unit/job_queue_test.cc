@@ -68,8 +68,8 @@ TEST_F(JobQueueTest, IdenticalWorkAttachesWhileRunningAndIsCachedWhenDone) {
 }
 
 // A load probe's repeated deduplicated submits (each with a new request id) grew the submissions
-// table from 12 to 8818 rows. One row per owner and job: the latest request id replaces the
-// owner's earlier one, and a retry of a replaced id still finds the same job by its key.
+// table from 12 to 8818 rows. One row per owner and job, the owner's first: the request that
+// created the job is always found again, and a later twin's retry finds the same job by its key.
 TEST_F(JobQueueTest, RepeatedDeduplicatedSubmitsKeepOneRowPerOwnerAndJob) {
   const auto first = queue_->submit(job("k1", "ana", "r0"));
   for (int i = 1; i <= 50; ++i) {
@@ -79,8 +79,10 @@ TEST_F(JobQueueTest, RepeatedDeduplicatedSubmitsKeepOneRowPerOwnerAndJob) {
   Statement count(store_->database().handle(), "SELECT COUNT(*) FROM submissions");
   ASSERT_TRUE(count.step());
   EXPECT_EQ(count.integer(0), 2) << "one row for ana, one for ben";
-  const auto retried = queue_->submit(job("k1", "ana", "r0"));  // replaced long ago
+  const auto retried = queue_->submit(job("k1", "ana", "r0"));  // the creating request
+  EXPECT_EQ(retried.how, SubmitOutcome::How::kRetried);
   EXPECT_EQ(retried.job.id, first.job.id);
+  EXPECT_EQ(queue_->submit(job("k1", "ana", "r7")).job.id, first.job.id);  // a twin's retry
   EXPECT_EQ(queue_->list({}).size(), 1u);
 }
 

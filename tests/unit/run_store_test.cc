@@ -256,12 +256,12 @@ PRAGMA user_version = 3;
   RunStore store(path_);
   EXPECT_EQ(store.schema_version(), kSchemaVersion);
   {
-    // Schema 5 keeps one submission per owner and job: the latest.
+    // Schema 5 keeps one submission per owner and job: the first.
     Statement s(store.database().handle(),
                 "SELECT group_concat(request_id) FROM (SELECT request_id FROM submissions "
                 "ORDER BY request_id)");
     ASSERT_TRUE(s.step());
-    EXPECT_EQ(s.text(0), "r2,r3");
+    EXPECT_EQ(s.text(0), "r1,r3");
   }
   {
     // ... and the R*Tree of the parameters holds the migrated run: a box query finds it.
