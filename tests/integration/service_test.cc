@@ -429,7 +429,13 @@ TEST_F(Cluster, AFullDiskIsAnsweredAndNothingStoredIsLost) {
   const auto done = wait_for(job.job_id(), 90s);
   EXPECT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
   EXPECT_EQ(done.attempts(), 1) << "the store's outage must not cost the job an attempt";
-  EXPECT_EQ(cli("config").status, 0);
+  // The next probe (every 2 s) marks the store writable again; the retried upload may land first.
+  int said_writable = 1;
+  for (int i = 0; i < 50 && said_writable != 0; ++i) {
+    said_writable = cli("config").status;
+    if (said_writable != 0) std::this_thread::sleep_for(200ms);
+  }
+  EXPECT_EQ(said_writable, 0) << "the store was not marked writable again within 10 s";
   ASSERT_TRUE(call_submit("tok-ana", other, &refused).ok());
 
   kill(server_, SIGTERM);
