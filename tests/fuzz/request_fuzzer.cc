@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <google/protobuf/stubs/logging.h>
+
 #include "siloflow/v1/siloflow.pb.h"
 #include "wire/field_limits.h"
 #include "wire/job_key.h"
@@ -61,6 +63,12 @@ void check_sweep(const v1::SweepRequest& sweep) {
 }
 
 }  // namespace
+
+// Most inputs are not valid messages; protobuf's log line for each would only be noise.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
