@@ -236,8 +236,12 @@ void SiloflowState::check_store_writable() {
     store_.probe_write();
     set_store_problem("");
   } catch (const storage::StoreError& e) {
-    if (e.cannot_write()) set_store_problem(e.what());
-    spdlog::error("expiring leases failed: {}", e.what());
+    // set_store_problem logs the change; a probe that meets a busy lock says nothing of space.
+    if (e.cannot_write()) {
+      set_store_problem(e.what());
+    } else {
+      spdlog::warn("the run store's probe write failed: {}", e.what());
+    }
   }
 }
 
