@@ -55,32 +55,26 @@ gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physic
 # The service end to end: real siloflowd, siloflow-worker and siloflow processes on loopback.
 find_package(gRPC CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
-add_executable(integration_tests integration/service_test.cc)
 find_package(SQLite3 REQUIRED)
-target_link_libraries(integration_tests PRIVATE siloflow_proto nlohmann_json::nlohmann_json
-  SQLite::SQLite3 GTest::gtest_main)
-target_include_directories(integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(integration_tests PRIVATE
-  SILOFLOWD="$<TARGET_FILE:siloflowd>"
-  SILOFLOW_WORKER="$<TARGET_FILE:siloflow-worker>"
-  SILOFLOW_CLI="$<TARGET_FILE:siloflow>")
-add_dependencies(integration_tests siloflowd siloflow-worker siloflow)
-siloflow_warnings(integration_tests)
-gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS integration TIMEOUT 300)
-
+# A test of real processes: it knows where the build put the three programs, reads the store
+# itself, and runs one test at a time under `label`.
+function(siloflow_process_test target source label timeout)
+  add_executable(${target} ${source})
+  target_link_libraries(${target} PRIVATE siloflow_proto nlohmann_json::nlohmann_json
+    SQLite::SQLite3 GTest::gtest_main)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE
+    SILOFLOWD="$<TARGET_FILE:siloflowd>"
+    SILOFLOW_WORKER="$<TARGET_FILE:siloflow-worker>"
+    SILOFLOW_CLI="$<TARGET_FILE:siloflow>")
+  add_dependencies(${target} siloflowd siloflow-worker siloflow)
+  siloflow_warnings(${target})
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${label} TIMEOUT ${timeout})
+endfunction()
+siloflow_process_test(integration_tests integration/service_test.cc integration 300)
 # Faults, bounded in count and time: the server SIGKILLed at random instants during a sweep.
-add_executable(fault_tests fault/server_kill_test.cc)
-target_link_libraries(fault_tests PRIVATE siloflow_proto nlohmann_json::nlohmann_json
-  SQLite::SQLite3 GTest::gtest_main)
-target_include_directories(fault_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(fault_tests PRIVATE
-  SILOFLOWD="$<TARGET_FILE:siloflowd>"
-  SILOFLOW_WORKER="$<TARGET_FILE:siloflow-worker>"
-  SILOFLOW_CLI="$<TARGET_FILE:siloflow>")
-add_dependencies(fault_tests siloflowd siloflow-worker siloflow)
-siloflow_warnings(fault_tests)
-gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fault TIMEOUT 600)
+siloflow_process_test(fault_tests fault/server_kill_test.cc fault 600)
 
 # The Python client against a real server and worker. Debian's python3-grpcio and python3-protobuf
 # serve the system interpreter, which is therefore preferred to any other python3 on the PATH.
