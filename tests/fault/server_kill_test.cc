@@ -46,18 +46,6 @@ class ServerKills : public Cluster {
     address_.clear();
     start_server();
   }
-  std::string sql_scalar(const std::string& sql) {
-    sqlite3* db = nullptr;
-    EXPECT_EQ(sqlite3_open((dir_ / "runs.sqlite").c_str(), &db), SQLITE_OK);
-    sqlite3_stmt* st = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
-    std::string out = sqlite3_step(st) == SQLITE_ROW
-                          ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0))
-                          : "";
-    sqlite3_finalize(st);
-    sqlite3_close(db);
-    return out;
-  }
 };
 
 TEST_F(ServerKills, EveryJobFinishesOnceAndNoRunIsLostOrDoubled) {

@@ -30,6 +30,7 @@
 #include <thread>
 
 #include "siloflow/v1/siloflow.grpc.pb.h"
+#include "tests/shell_command.h"
 
 extern char** environ;
 
@@ -85,10 +86,13 @@ inline int wait_exit(pid_t pid, std::chrono::seconds limit) {
   return -2;
 }
 
-struct Outcome {
-  int status;
-  std::string out;
-};
+using Outcome = CliOutcome;
+
+// A file's whole text ("" when it is absent).
+inline std::string file_text(const fs::path& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
 
 class Cluster : public ::testing::Test {
  protected:
@@ -133,8 +137,7 @@ class Cluster : public ::testing::Test {
     server_ = spawn(args, log);
     const std::regex listening("listening on (127\\.0\\.0\\.1:[0-9]+)");
     for (int i = 0; i < 200 && address_.empty(); ++i) {
-      std::ifstream in(log);
-      const std::string text((std::istreambuf_iterator<char>(in)), {});
+      const std::string text = file_text(log);
       std::smatch m;
       if (std::regex_search(text, m, listening)) address_ = m[1];
       std::this_thread::sleep_for(50ms);
@@ -152,14 +155,21 @@ class Cluster : public ::testing::Test {
     return pid;
   }
   Outcome cli(const std::string& args, const std::string& token = "tok-ana") {
-    const std::string command = "SILOFLOW_SERVER=" + address_ + " SILOFLOW_TOKEN=" + token + " " +
-                                SILOFLOW_CLI + " " + args + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    std::string out;
-    std::array<char, 4096> buf{};
-    while (pipe && fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-    const int raw = pipe ? pclose(pipe) : -1;
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+    return run_shell_command("SILOFLOW_SERVER=" + address_ + " SILOFLOW_TOKEN=" + token + " " +
+                             SILOFLOW_CLI + " " + args);
+  }
+  // The first column of the first row of a query on the test's store, as text.
+  std::string sql_scalar(const std::string& sql) const {
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open((dir_ / "runs.sqlite").c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
+    std::string out = sqlite3_step(st) == SQLITE_ROW
+                          ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0))
+                          : "";
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return out;
   }
   static siloflow::v1::JobSpec tiny(int blocks = 4) {
     siloflow::v1::JobSpec s;
@@ -219,10 +229,8 @@ class Cluster : public ::testing::Test {
   std::string server_logs() const {
     std::string text;
     for (int i = 1; i <= restarts_ + 1; ++i) {
-      const fs::path p =
-          dir_ / (i <= restarts_ ? "server.log." + std::to_string(i) : std::string("server.log"));
-      std::ifstream in(p);
-      text += std::string((std::istreambuf_iterator<char>(in)), {});
+      text += file_text(
+          dir_ / (i <= restarts_ ? "server.log." + std::to_string(i) : std::string("server.log")));
     }
     return text;
   }

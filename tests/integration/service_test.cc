@@ -206,8 +206,7 @@ TEST_F(Cluster, CancelStopsTheWorkerAndOnlyTheOwnerMayCancel) {
   // The worker hears of it at its next sync and stops: the log says so within about a second.
   bool stopped = false;
   while (!stopped && std::chrono::steady_clock::now() - t0 < 5s) {
-    std::ifstream in(dir_ / "worker.log");
-    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    const std::string text = file_text(dir_ / "worker.log");
     stopped = text.find("job " + job.job_id() + ": cancelled") != std::string::npos;
     std::this_thread::sleep_for(50ms);
   }
@@ -319,8 +318,7 @@ TEST_F(Cluster, AKilledWorkerLosesItsLeaseAndAnotherResumesFromItsCheckpoint) {
   const auto done = wait_for(job.job_id(), 90s);
   ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
   EXPECT_EQ(done.attempts(), 2);
-  std::ifstream log(dir_ / "worker.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  const std::string text = file_text(dir_ / "worker.log");
   EXPECT_NE(text.find("job " + job.job_id() + ": resuming from its checkpoint at step"),
             std::string::npos)
       << text;
@@ -361,8 +359,7 @@ TEST_F(Cluster, ATerminatedWorkerGivesItsJobBackAndAnotherResumesIt) {
   const auto done = wait_for(job.job_id(), 120s);
   ASSERT_EQ(done.state(), siloflow::v1::JOB_STATE_SUCCEEDED) << done.message();
   EXPECT_EQ(done.attempts(), 1);
-  std::ifstream log(dir_ / "worker.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  const std::string text = file_text(dir_ / "worker.log");
   EXPECT_NE(text.find("job " + job.job_id() + ": resuming from its checkpoint at step"),
             std::string::npos)
       << text;
@@ -410,10 +407,7 @@ TEST_F(Cluster, AFullDiskIsAnsweredAndNothingStoredIsLost) {
   EXPECT_EQ(nlohmann::json::parse(listed.out).size(), 1u);
   EXPECT_EQ(get(first.job_id()).state(), siloflow::v1::JOB_STATE_SUCCEEDED);
   // The run finishes while the disk is full: its upload is refused, and the worker keeps it.
-  auto worker_log = [&] {
-    std::ifstream in(dir_ / "worker.log");
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-  };
+  auto worker_log = [&] { return file_text(dir_ / "worker.log"); };
   for (int i = 0;
        i < 900 && worker_log().find("cannot deliver the result, retrying") == std::string::npos;
        ++i) {
@@ -441,20 +435,8 @@ TEST_F(Cluster, AFullDiskIsAnsweredAndNothingStoredIsLost) {
   kill(server_, SIGTERM);
   EXPECT_EQ(wait_exit(server_, 10s), 0) << "siloflowd should stop on SIGTERM after the outage";
   server_ = 0;
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open((dir_ / "runs.sqlite").c_str(), &db), SQLITE_OK);
-  auto scalar = [&](const char* sql) {
-    sqlite3_stmt* st = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &st, nullptr), SQLITE_OK) << sql;
-    std::string out = sqlite3_step(st) == SQLITE_ROW
-                          ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0))
-                          : "";
-    sqlite3_finalize(st);
-    return out;
-  };
-  EXPECT_EQ(scalar("PRAGMA integrity_check"), "ok");
-  EXPECT_EQ(scalar("SELECT COUNT(*) FROM runs"), "2");
-  sqlite3_close(db);
+  EXPECT_EQ(sql_scalar("PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM runs"), "2");
 }
 
 // A worker's upload for a lease it does not hold is refused with the reason, and so is a request
@@ -497,8 +479,7 @@ TEST_F(Cluster, RefusesForgedUploadsAndOversizedFields) {
   ASSERT_TRUE(call_submit("tok-ana", submit, &queued).ok());
   // Generous for a loaded 2-core machine; the stall it guards against was 30 s and then 23 s.
   EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
-  std::ifstream log(dir_ / "server.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  const std::string text = file_text(dir_ / "server.log");
   EXPECT_EQ(text.find("7777777777777777777777777777777777777777777777777777"), std::string::npos)
       << "the oversized id must not reach the log";
 }
@@ -512,8 +493,7 @@ TEST_F(Cluster, RefusesPlainTextOnAnAddressOtherHostsReach) {
              "--tokens", (dir_ / "tokens.txt").string()},
             log);
   EXPECT_EQ(wait_exit(pid, 10s), 2);
-  std::ifstream in(log);
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string text = file_text(log);
   EXPECT_NE(text.find("--tls-cert and --tls-key, or --insecure"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(dir_ / "other.sqlite")) << "refused before anything was opened";
 }
