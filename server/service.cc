@@ -454,12 +454,8 @@ grpc::ServerUnaryReactor* ClientService::Submit(grpc::CallbackServerContext* ctx
 grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext* ctx,
                                                      const v1::SweepRequest* req, v1::Sweep* resp) {
   SILOFLOW_ACCEPT(false, req);
-  // The product's size first, in floating point (1e9 points must not be built to be refused).
-  double points = 1.0;
-  for (int n : {req->hopper_angle_deg_size(), req->orifice_radius_cm_size(), req->gap_over_d_size(),
-                req->plate_friction_size(), req->seeds_size()}) {
-    points *= std::max(1, n);
-  }
+  // The product's size first (1e9 points must not be built to be refused).
+  const double points = wire::sweep_size(*req);
   if (points > kMaxSweepJobs) {
     char message[200];
     std::snprintf(message, sizeof message,

@@ -111,4 +111,13 @@ JobCost job_cost(const v1::JobSpec& valid_spec) {
   return cost;
 }
 
+double sweep_size(const v1::SweepRequest& sweep) {
+  double points = 1.0;
+  for (int n : {sweep.hopper_angle_deg_size(), sweep.orifice_radius_cm_size(),
+                sweep.gap_over_d_size(), sweep.plate_friction_size(), sweep.seeds_size()}) {
+    points *= n > 0 ? n : 1;
+  }
+  return points;
+}
+
 }  // namespace siloflow::wire

@@ -27,6 +27,11 @@ struct JobCost {
   double bead_steps() const { return beads * steps; }
 };
 JobCost job_cost(const v1::JobSpec& valid_spec);
+
+// How many jobs a sweep's Cartesian product makes (an empty list keeps the base value: a factor
+// of 1), in floating point, so that it is known before anything is built and no list lengths
+// overflow it.
+double sweep_size(const v1::SweepRequest& sweep);
 // threads = 0 leaves the choice to the worker.
 v1::JobSpec to_job_spec(const protocol::DischargeSpec& spec, int threads);
 

@@ -45,12 +45,8 @@ void check_spec(const v1::JobSpec& spec) {
 }
 
 void check_sweep(const v1::SweepRequest& sweep) {
-  double points = 1.0;
-  for (int n : {sweep.hopper_angle_deg_size(), sweep.orifice_radius_cm_size(),
-                sweep.gap_over_d_size(), sweep.plate_friction_size(), sweep.seeds_size()}) {
-    points *= n > 0 ? n : 1;
-  }
-  require(std::isfinite(points), "a sweep's size is finite");
+  const double points = wire::sweep_size(sweep);
+  require(std::isfinite(points) && points >= 1.0, "a sweep's size is finite and at least 1");
   check_spec(sweep.base());
   // The base with the first value of each axis, as the first job of the product.
   v1::JobSpec first = sweep.base();
@@ -60,6 +56,17 @@ void check_sweep(const v1::SweepRequest& sweep) {
   if (sweep.plate_friction_size() > 0) first.set_plate_friction(sweep.plate_friction(0));
   if (sweep.seeds_size() > 0) first.set_seed(sweep.seeds(0));
   check_spec(first);
+}
+
+// The bytes as a `Message`, through the server's field-size check, then `check` on what passes
+// it, as the server would go on only with a request within its limits.
+template <typename Message>
+void fuzz_message(const void* bytes, int length, const wire::FieldLimits& limits,
+                  void (*check)(const Message&) = nullptr) {
+  Message message;
+  if (!message.ParseFromArray(bytes, length)) return;
+  if (wire::oversized_field(message, limits)) return;
+  if (check) check(message);
 }
 
 }  // namespace
@@ -75,32 +82,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const void* body = data + 1;
   const int length = static_cast<int>(size - 1);
   switch (data[0] % 4) {
-    case 0: {
-      v1::JobSpec spec;
-      if (!spec.ParseFromArray(body, length)) return 0;
-      if (wire::oversized_field(spec, wire::kRequestLimits)) return 0;
-      check_spec(spec);
+    case 0:
+      fuzz_message<v1::JobSpec>(body, length, wire::kRequestLimits, check_spec);
       break;
-    }
-    case 1: {
-      v1::SweepRequest sweep;
-      if (!sweep.ParseFromArray(body, length)) return 0;
-      if (wire::oversized_field(sweep, wire::kRequestLimits)) return 0;
-      check_sweep(sweep);
+    case 1:
+      fuzz_message<v1::SweepRequest>(body, length, wire::kRequestLimits, check_sweep);
       break;
-    }
-    case 2: {
-      v1::QueryRunsRequest query;
-      if (!query.ParseFromArray(body, length)) return 0;
-      (void)wire::oversized_field(query, wire::kRequestLimits);
+    case 2:
+      fuzz_message<v1::QueryRunsRequest>(body, length, wire::kRequestLimits);
       break;
-    }
-    default: {
-      v1::ResultChunk chunk;
-      if (!chunk.ParseFromArray(body, length)) return 0;
-      (void)wire::oversized_field(chunk, wire::kUploadLimits);
+    default:
+      fuzz_message<v1::ResultChunk>(body, length, wire::kUploadLimits);
       break;
-    }
   }
   return 0;
 }
