@@ -5,6 +5,12 @@
 //
 //   load_driver prepare --db runs.sqlite --runs 100000      a store of synthetic runs to query
 //   load_driver run --server 127.0.0.1:7421 --token TOKEN --clients 64 --seconds 30
+//   load_driver run ... --calls-per-second 2     each client at a Poisson rate (an open loop)
+//
+// Closed loop (the default) measures the server's saturation: each client calls again as soon as
+// it is answered, so p99 ≈ clients / throughput. An open loop is a lab's users: each client calls
+// at its own rate whatever the answers, and a call is timed from when it was due, so a server
+// that falls behind shows in the latencies (no coordinated omission).
 //
 // The runs of `prepare` are real RunReport messages (resolved parameters over a grid of β, R, ε,
 // μ_w, seeds, a flow rate with 20 blocks) stored by the store itself, so the queries meet the
@@ -81,8 +87,11 @@ struct MethodStats {
 
 class Load {
  public:
-  Load(std::string server, std::string token, int clients)
-      : server_(std::move(server)), token_(std::move(token)), clients_(clients) {}
+  Load(std::string server, std::string token, int clients, double calls_per_second)
+      : server_(std::move(server)),
+        token_(std::move(token)),
+        clients_(clients),
+        calls_per_second_(calls_per_second) {}
 
   void run(double seconds) {
     const Clock::time_point end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -107,7 +116,10 @@ class Load {
 
  private:
   void record(const std::string& method, Clock::time_point start, const grpc::Status& s) {
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    // The first call of a round is timed from when the round was due.
+    const double ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - start).count() + late_ms_;
+    late_ms_ = 0;
     std::lock_guard lock(mutex_);
     auto& st = stats_[method];
     st.ms.push_back(ms);
@@ -135,8 +147,16 @@ class Load {
     auto stub = v1::Siloflow::NewStub(channel);
     std::mt19937_64 rng(1000 + c);
     std::uniform_int_distribution<int> pick(0, 99);
+    std::exponential_distribution<double> gap_s(calls_per_second_ > 0 ? calls_per_second_ : 1.0);
+    Clock::time_point due = Clock::now();
     std::uint64_t n = 0;
     while (Clock::now() < end) {
+      if (calls_per_second_ > 0) {
+        due +=
+            std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(gap_s(rng)));
+        std::this_thread::sleep_until(due);
+        late_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - due).count();
+      }
       const int p = pick(rng);
       if (p < 40) {
         query(*stub, rng);
@@ -227,10 +247,13 @@ class Load {
 
   std::string server_, token_;
   int clients_;
+  double calls_per_second_;  // per client; 0: a closed loop
   std::mutex mutex_;
   std::map<std::string, MethodStats> stats_;
   // The queued job the twins attach to, as this client's last twin submit was answered.
   inline static thread_local std::string twin_job_id_;
+  // How late this client's current round started against its schedule (open loop only).
+  inline static thread_local double late_ms_ = 0;
 };
 
 }  // namespace
@@ -240,7 +263,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string db, server = "127.0.0.1:7421", token;
   int runs = 100000, clients = 64;
-  double seconds = 30.0;
+  double seconds = 30.0, calls_per_second = 0.0;
   auto* prep = app.add_subcommand("prepare", "Write a store of synthetic runs to query");
   prep->add_option("--db", db, "The SQLite store to write")->required();
   prep->add_option("--runs", runs, "How many runs");
@@ -249,8 +272,11 @@ int main(int argc, char** argv) {
   load->add_option("--token", token, "A user's token")->required();
   load->add_option("--clients", clients, "Concurrent clients");
   load->add_option("--seconds", seconds, "How long");
+  load->add_option("--calls-per-second", calls_per_second,
+                   "Each client's rate of rounds (Poisson); 0: call again when answered")
+      ->check(CLI::Range(0.0, 1000.0));
   CLI11_PARSE(app, argc, argv);
   if (*prep) return prepare(db, runs);
-  Load(server, token, clients).run(seconds);
+  Load(server, token, clients, calls_per_second).run(seconds);
   return 0;
 }

@@ -6,6 +6,7 @@ find_package(tomlplusplus CONFIG REQUIRED)
 add_library(siloflow_server
   auth.cc
   executor.cc
+  read_pool.cc
   service.cc
 )
 target_link_libraries(siloflow_server PUBLIC siloflow_wire siloflow_storage

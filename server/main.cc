@@ -55,8 +55,10 @@ void apply_config(Options& o, const CLI::App& app) {
   take("insecure", "--insecure", o.insecure);
 }
 
-// 127.0.0.0/8, ::1 and localhost: only this host can connect.
+// 127.0.0.0/8, ::1, localhost and a Unix socket (unix:PATH, its file's permissions decide who):
+// only this host can connect.
 bool is_loopback(const std::string& listen) {
+  if (listen.rfind("unix:", 0) == 0) return true;
   const std::string host = listen.substr(0, listen.rfind(':'));
   return host == "localhost" || host == "[::1]" || host == "::1" || host.rfind("127.", 0) == 0;
 }

@@ -47,6 +47,31 @@ grpc::Status invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
 }
 
+// A store failure as the caller sees it: SQLite's reason, never the store's path (that goes to
+// the log only).
+grpc::Status store_failure_status(const std::exception& e) {
+  const auto* error = dynamic_cast<const storage::StoreError*>(&e);
+  if (error && !error->is_storage_failure()) {
+    return invalid(e.what());  // the store refused what it was asked (an unknown page token)
+  }
+  spdlog::error("a call failed in the store: {}", e.what());
+  if (error && error->cannot_write()) {
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        "the server's run store cannot be written (" + error->reason() +
+                            "); nothing was stored by this call, try again later");
+  }
+  if (error && error->busy()) {
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        "the server's run store is busy (" + error->reason() + "); try again");
+  }
+  if (error && error->corrupt()) {
+    return grpc::Status(grpc::StatusCode::DATA_LOSS,
+                        "the server's run store is damaged: " + error->reason());
+  }
+  return grpc::Status(grpc::StatusCode::INTERNAL,
+                      "the server failed: " + (error ? error->reason() : std::string(e.what())));
+}
+
 grpc::Status check_field_sizes(const google::protobuf::Message& request,
                                const wire::FieldLimits& limits = wire::kRequestLimits) {
   if (const auto e = wire::oversized_field(request, limits)) return invalid(*e);
@@ -161,7 +186,11 @@ class SyncPoll {
 // --- state ----------------------------------------------------------------------------------
 
 SiloflowState::SiloflowState(const std::string& db_path, TokenTable tokens, ServiceConfig config)
-    : tokens_(std::move(tokens)), config_(config), store_(db_path), queue_(store_) {
+    : tokens_(std::move(tokens)),
+      config_(config),
+      store_(db_path),
+      queue_(store_),
+      reads_(db_path, config.read_threads) {
   // Before the executor runs: nothing else touches the store yet.
   check_store_writable();
   if (store_problem_.empty()) grant_lease_grace("the server started");
@@ -180,28 +209,23 @@ void SiloflowState::answer(grpc::ServerUnaryReactor* reactor, std::function<Call
   });
 }
 
+void SiloflowState::answer_read(grpc::ServerUnaryReactor* reactor,
+                                std::function<grpc::Status(storage::RunStore&)> work) {
+  reads_.post([reactor, work = std::move(work)](ReadPool::Connection& connection) {
+    grpc::Status status;
+    try {
+      status = work(connection.store());
+    } catch (const std::exception& e) {
+      status = store_failure_status(e);
+    }
+    reactor->Finish(status);
+  });
+}
+
 grpc::Status SiloflowState::store_failure(const std::exception& e) {
   const auto* error = dynamic_cast<const storage::StoreError*>(&e);
-  if (error && !error->is_storage_failure()) {
-    return invalid(e.what());  // the store refused what it was asked (an unknown page token)
-  }
-  spdlog::error("a call failed in the store: {}", e.what());
-  if (error && error->cannot_write()) {
-    set_store_problem(e.what());
-    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                        std::string("the server's run store cannot be written (") + e.what() +
-                            "); nothing was stored by this call, try again later");
-  }
-  if (error && error->busy()) {
-    return grpc::Status(
-        grpc::StatusCode::UNAVAILABLE,
-        std::string("the server's run store is busy (") + e.what() + "); try again");
-  }
-  if (error && error->corrupt()) {
-    return grpc::Status(grpc::StatusCode::DATA_LOSS,
-                        std::string("the server's run store is damaged: ") + e.what());
-  }
-  return grpc::Status(grpc::StatusCode::INTERNAL, std::string("the server failed: ") + e.what());
+  if (error && error->cannot_write()) set_store_problem(error->reason());
+  return store_failure_status(e);
 }
 
 void SiloflowState::set_health_service(grpc::HealthCheckServiceInterface* health) {
@@ -238,7 +262,7 @@ void SiloflowState::check_store_writable() {
   } catch (const storage::StoreError& e) {
     // set_store_problem logs the change; a probe that meets a busy lock says nothing of space.
     if (e.cannot_write()) {
-      set_store_problem(e.what());
+      set_store_problem(e.reason());
     } else {
       spdlog::warn("the run store's probe write failed: {}", e.what());
     }
@@ -249,6 +273,8 @@ void SiloflowState::grant_lease_grace(const std::string& why) {
   const auto leases = queue_.extend_leases(now_ms() + config_.restart_grace_ms);
   if (leases.empty()) return;
   graced_leases_.insert(leases.begin(), leases.end());
+  const std::int64_t lease_ms = config_.sync_interval_ms + config_.lease_grace_ms;
+  grace_ends_ms_ = now_ms() + config_.restart_grace_ms + lease_ms;
   spdlog::info("{}: {} lease(s) out get {} ms to be renewed by their workers", why, leases.size(),
                config_.restart_grace_ms);
 }
@@ -331,11 +357,12 @@ void SiloflowState::unwatch(std::int64_t job_id, WatchReactor* w) {
   if (it->second.empty()) watchers_.erase(it);
 }
 
-bool SiloflowState::lease_for(const std::string& worker_id, v1::SyncResponse* response) {
+std::optional<storage::JobRow> SiloflowState::lease_for(const std::string& worker_id,
+                                                        v1::SyncResponse* response) {
   const std::string lease_id = random_id();
   const auto job = queue_.lease_next(worker_id, lease_id, now_ms(),
                                      config_.sync_interval_ms + config_.lease_grace_ms);
-  if (!job) return false;
+  if (!job) return std::nullopt;
   auto* ex = response->add_execute();
   ex->mutable_lease()->set_lease_id(lease_id);
   ex->mutable_lease()->set_job_id(std::to_string(job->id));
@@ -348,8 +375,7 @@ bool SiloflowState::lease_for(const std::string& worker_id, v1::SyncResponse* re
     spdlog::info("job {}: resumes on {} from its checkpoint at step {} (t = {:.4f} s)", job->id,
                  worker_id, c->step, c->sim_time_s);
   }
-  publish_state(*job);
-  return true;
+  return job;
 }
 
 void SiloflowState::add_poll(SyncPoll* poll) {
@@ -365,7 +391,10 @@ void SiloflowState::serve_polls(bool only_expired) {
     bool answered = false;
     if (!gone && !only_expired) {
       try {
-        answered = lease_for(p->worker_id, p->response);
+        if (const auto job = lease_for(p->worker_id, p->response)) {
+          publish_state(*job);
+          answered = true;
+        }
       } catch (const std::exception& e) {
         status = store_failure(e);
         answered = true;
@@ -396,9 +425,12 @@ void SiloflowState::tick() {
       graced_leases_.erase(job.lease_id);
       publish_state(*queue_.get(job.id));
     }
+    // Past the grace every graced lease has been renewed or has expired (both erase it) or its
+    // job ended first: what is left names no lease out.
+    if (now_ms() > grace_ends_ms_) graced_leases_.clear();
     serve_polls(false);
   } catch (const storage::StoreError& e) {
-    if (e.cannot_write()) set_store_problem(e.what());
+    if (e.cannot_write()) set_store_problem(e.reason());
     spdlog::error("expiring leases failed: {}", e.what());
   }
 }
@@ -652,8 +684,8 @@ grpc::ServerUnaryReactor* ClientService::QueryRuns(grpc::CallbackServerContext* 
                                                    v1::QueryRunsResponse* resp) {
   SILOFLOW_ACCEPT(false, req);
   (void)who;
-  s_.answer(reactor, [this, req, resp]() -> CallAnswer {
-    for (auto& r : s_.store().query(*req, resp->mutable_next_page_token())) {
+  s_.answer_read(reactor, [req, resp](storage::RunStore& store) {
+    for (auto& r : store.query(*req, resp->mutable_next_page_token())) {
       *resp->add_runs() = std::move(r);
     }
     return grpc::Status::OK;
@@ -665,8 +697,8 @@ grpc::ServerUnaryReactor* ClientService::GetRun(grpc::CallbackServerContext* ctx
                                                 const v1::RunRef* req, v1::RunResult* resp) {
   SILOFLOW_ACCEPT(false, req);
   (void)who;
-  s_.answer(reactor, [this, req, resp]() -> CallAnswer {
-    const auto run = s_.store().get(req->run_id());
+  s_.answer_read(reactor, [req, resp](storage::RunStore& store) {
+    const auto run = store.get(req->run_id());
     if (!run) {
       return grpc::Status(grpc::StatusCode::NOT_FOUND, "no run " + std::to_string(req->run_id()));
     }
@@ -680,8 +712,8 @@ grpc::ServerUnaryReactor* ClientService::Fit(grpc::CallbackServerContext* ctx,
                                              const v1::FitRequest* req, v1::FitResponse* resp) {
   SILOFLOW_ACCEPT(false, req);
   (void)who;
-  s_.answer(reactor, [this, req, resp]() -> CallAnswer {
-    *resp = wire::fit_runs(s_.store().query_all(req->selection()));
+  s_.answer_read(reactor, [req, resp](storage::RunStore& store) {
+    *resp = wire::fit_runs(store.query_all(req->selection()));
     return grpc::Status::OK;
   });
   return reactor;
@@ -727,6 +759,10 @@ grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext
   }
   s_.answer(reactor, [this, ctx, req, resp, reactor]() -> CallAnswer {
     auto& q = s_.queue();
+    // One transaction: a store failure halfway leaves no lease the worker was not told of (it
+    // would run nowhere and cost the job an attempt when it expired).
+    storage::Transaction transaction(s_.store().database());
+    std::vector<storage::JobRow> leased;
     const std::int64_t lease_ms = s_.config().sync_interval_ms + s_.config().lease_grace_ms;
     resp->set_next_sync_after_ms(s_.config().sync_interval_ms);
     for (int i = 0; i < req->executing_size(); ++i) {
@@ -745,8 +781,13 @@ grpc::ServerUnaryReactor* WorkerService::Synchronize(grpc::CallbackServerContext
       c->set_job_id(std::to_string(job.id));
       q.clear_lease(job.id);
     }
-    int free = req->free_slots();
-    while (free > 0 && s_.lease_for(req->worker_id(), resp)) --free;
+    for (int free = req->free_slots(); free > 0; --free) {
+      auto job = s_.lease_for(req->worker_id(), resp);
+      if (!job) break;
+      leased.push_back(std::move(*job));
+    }
+    transaction.commit();
+    for (const auto& job : leased) s_.publish_state(job);  // watchers see only what was stored
     if (resp->execute_size() == 0 && resp->cancel_size() == 0 && req->free_slots() > 0 &&
         req->executing_size() == 0) {
       // Nothing to do: hold the call until work arrives or the long-poll time passes.

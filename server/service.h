@@ -17,6 +17,7 @@
 
 #include "server/auth.h"
 #include "server/executor.h"
+#include "server/read_pool.h"
 #include "siloflow/v1/siloflow.grpc.pb.h"
 #include "storage/job_queue.h"
 
@@ -36,6 +37,9 @@ struct ServiceConfig {
   // out get this long to be renewed by their workers (whose back-off reaches 10 s) before they
   // expire; one that expires all the same does not count as a lost attempt.
   std::int64_t restart_grace_ms = 30000;
+  // Threads (each with its own read-only connection) that answer QueryRuns, GetRun and Fit
+  // beside the store's one writing thread.
+  int read_threads = 2;
   // The most work one job may ask for: beads × steps (settling and discharge at their time
   // limits). Twice a default paper-scale run (1.2e5 beads, 31 s at t_c/50: 1.9e12).
   double max_bead_steps = 4e12;
@@ -69,6 +73,10 @@ class SiloflowState {
   // reason, so no caller waits for its deadline; the store is then marked unwritable until a
   // probe write succeeds again.
   void answer(grpc::ServerUnaryReactor* reactor, std::function<CallAnswer()> work);
+  // Runs `work` on a thread of the read pool with its read-only store, and finishes the call
+  // with what it returns; a failure is answered as answer() does, without marking the store.
+  void answer_read(grpc::ServerUnaryReactor* reactor,
+                   std::function<grpc::Status(storage::RunStore& reader)> work);
   // The status a store failure is answered with; marks the store unwritable when SQLite failed.
   grpc::Status store_failure(const std::exception& e);
   // Reported by GetServerStatus and the gRPC health service ("siloflow.store"): set from the
@@ -85,7 +93,10 @@ class SiloflowState {
   void unwatch(std::int64_t job_id, WatchReactor* w);
   void add_poll(SyncPoll* poll);
   void serve_polls(bool timeouts_only_after_deadline);
-  bool lease_for(const std::string& worker_id, v1::SyncResponse* response);
+  // Leases the next queued job to the worker into `response`; the caller publishes its state
+  // once the lease is committed.
+  std::optional<storage::JobRow> lease_for(const std::string& worker_id,
+                                           v1::SyncResponse* response);
   std::int64_t now_ms() const;
   void tick();
   // Empty while the store can be written; else why not (SQLite's reason).
@@ -107,10 +118,12 @@ class SiloflowState {
   std::map<std::int64_t, std::int64_t> sequence_;
   std::vector<SyncPoll*> polls_;
   std::set<std::string> graced_leases_;  // leases in their grace, not yet renewed
+  std::int64_t grace_ends_ms_ = 0;       // after this, graced_leases_ is emptied
   std::string store_problem_;
   std::int64_t next_store_probe_ms_ = 0;
   std::int64_t store_down_since_ms_ = 0;
   grpc::HealthCheckServiceInterface* health_ = nullptr;
+  ReadPool reads_;
   std::unique_ptr<Executor> executor_;  // last: stops first
 };
 

@@ -186,8 +186,13 @@ void rewrite_row(Database& db, const v1::RunSummary& row, const v1::RunReport& r
 
 }  // namespace
 
-RunStore::RunStore(const std::string& path) : db_(path) {
-  migrate();
+RunStore::RunStore(const std::string& path, Access access) : db_(path, access) {
+  if (access == Access::read_write) {
+    migrate();
+  } else if (const int have = schema_version(); have != kSchemaVersion) {
+    throw StoreError("run store " + path + " has schema version " + std::to_string(have) +
+                     ", not " + std::to_string(kSchemaVersion) + "; open it to write first");
+  }
 }
 
 int RunStore::schema_version() {

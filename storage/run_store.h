@@ -18,7 +18,10 @@ inline constexpr int kSchemaVersion = 5;
 
 class RunStore {
  public:
-  explicit RunStore(const std::string& path);
+  // read_write opens the store (creating it) and migrates its schema forward. read_only opens
+  // one that a writer has opened (and so migrated) to read beside it, every write through it
+  // failing; it throws StoreError when the schema is not this build's.
+  explicit RunStore(const std::string& path, Access access = Access::read_write);
 
   // One transaction: the run's row (derived from its report, storage/run_row.h), its flow-rate
   // blocks and profile bins, and the report itself. Returns the new run_id.

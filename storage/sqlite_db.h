@@ -20,6 +20,10 @@ class StoreError : public std::runtime_error {
       : std::runtime_error(what), sqlite_code_(sqlite_code) {}
   int sqlite_code() const { return sqlite_code_; }
   bool is_storage_failure() const { return sqlite_code_ != 0; }
+  // What a client may be told: SQLite's own wording of the code ("database or disk is full"),
+  // which never names the file; what() (with the path) is for the server's log. A refusal
+  // (code 0) is its what().
+  std::string reason() const { return sqlite_code_ ? sqlite3_errstr(sqlite_code_) : what(); }
   // The file cannot take writes now: a full disk or file-size limit, an I/O error, a read-only
   // or vanished file. Space or a remount may bring it back.
   bool cannot_write() const {
@@ -71,10 +75,14 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
+enum class Access { read_write, read_only };
+
 class Database {
  public:
-  // Opens (creating) the file in WAL mode with a busy timeout, foreign keys on.
-  explicit Database(const std::string& path);
+  // read_write opens (creating) the file in WAL mode with a busy timeout, foreign keys on.
+  // read_only opens an existing store to read beside its writer (WAL lets readers run while it
+  // writes, each read seeing the last commit); it never writes the file.
+  explicit Database(const std::string& path, Access access = Access::read_write);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -89,7 +97,9 @@ class Database {
   std::string path_;
 };
 
-// BEGIN IMMEDIATE … COMMIT, rolled back unless commit() is reached.
+// BEGIN IMMEDIATE … COMMIT, rolled back unless commit() is reached. Inside another transaction
+// it is a savepoint of it (rolled back alone, committed with the outer one), so a caller can make
+// one transaction of several calls that each hold their own.
 class Transaction {
  public:
   explicit Transaction(Database& db);
@@ -98,6 +108,7 @@ class Transaction {
 
  private:
   Database& db_;
+  bool nested_;
   bool done_ = false;
 };
 

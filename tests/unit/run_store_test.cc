@@ -197,6 +197,67 @@ TEST_F(RunStoreTest, PagesInIdOrder) {
   EXPECT_THROW(store.query(q), StoreError);
 }
 
+// The server's read pool (server/read_pool.h) reads on read-only connections beside the writer:
+// each read sees the last commit, none can write, and a store that no writer has opened (so not
+// migrated) is refused rather than read with the wrong columns.
+TEST_F(RunStoreTest, AReaderSeesTheWritersCommitsAndCannotWrite) {
+  RunStore writer(path_);
+  RunStore reader(path_, Access::read_only);
+  EXPECT_TRUE(reader.query_all({}).empty());
+  const auto id = insert(writer, 0, 1.0, 1.1, 0.23);
+  ASSERT_EQ(reader.query_all({}).size(), 1u);
+  EXPECT_EQ(reader.get(id)->summary().orifice_radius_cm(), 1.0);
+  try {
+    insert(reader, 0, 2.0, 1.1, 0.23);
+    FAIL() << "a read-only store took a write";
+  } catch (const StoreError& e) {
+    EXPECT_EQ(e.sqlite_code() & 0xff, SQLITE_READONLY) << e.what();
+  }
+  EXPECT_EQ(writer.run_count(), 1);
+}
+
+TEST_F(RunStoreTest, AReaderRefusesAStoreNoWriterHasOpened) {
+  { Database blank(path_); }  // a file with no schema: user_version 0
+  EXPECT_THROW(RunStore(path_, Access::read_only), StoreError);
+  EXPECT_THROW(RunStore(path_ + ".missing", Access::read_only), StoreError);
+}
+
+// What a client is told of a store failure is SQLite's wording, never the file's path (the log
+// has the path).
+TEST_F(RunStoreTest, AStoreFailuresReasonDoesNotNameTheFile) {
+  try {
+    RunStore(path_ + ".missing", Access::read_only);
+    FAIL();
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find(path_), std::string::npos);
+    EXPECT_EQ(e.reason().find(path_), std::string::npos) << e.reason();
+    EXPECT_EQ(e.reason(), "unable to open database file");
+  }
+}
+
+// A transaction inside another is a savepoint: rolled back alone, or undone with the outer one,
+// so Synchronize makes one transaction of the queue's calls that hold their own.
+TEST_F(RunStoreTest, ATransactionInsideAnotherIsASavepoint) {
+  RunStore store(path_);
+  auto& db = store.database();
+  {
+    Transaction outer(db);
+    insert(store, 0, 1.0, 1.1, 0.23);  // RunStore::insert holds its own transaction
+    {
+      Transaction inner(db);
+      insert(store, 0, 2.0, 1.1, 0.23);
+    }  // not committed: only the inner insert is undone
+    EXPECT_EQ(store.run_count(), 1);
+    outer.commit();
+  }
+  EXPECT_EQ(store.run_count(), 1);
+  {
+    Transaction outer(db);
+    insert(store, 0, 3.0, 1.1, 0.23);
+  }  // the outer one not committed: the insert that committed inside it is undone too
+  EXPECT_EQ(store.run_count(), 1);
+}
+
 // A store written by the schema-3 siloflow (its runs table and a report as it wrote them: JSON
 // under the old names) opens as schema 4 with nothing lost.
 TEST_F(RunStoreTest, MigratesASchema3StoreWithItsJsonReports) {

@@ -63,7 +63,7 @@ TEST_F(Scheduler, ALostLeaseExpiresOnTheClockAndRequeuesThenFails) {
     bool leased = false;
     on_executor([&] {
       v1::SyncResponse response;
-      leased = state_->lease_for("w1", &response);
+      leased = state_->lease_for("w1", &response).has_value();
     });
     ASSERT_TRUE(leased);
     EXPECT_EQ(job(id).state, v1::JOB_STATE_LEASED);
