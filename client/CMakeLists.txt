@@ -25,6 +25,7 @@ add_library(siloflow_cli_core
   run_options.cc
   progress_display.cc
   json_output.cc
+  export_table.cc
   report_text.cc
   run_source.cc
   query_commands.cc

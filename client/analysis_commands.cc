@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "client/export_table.h"
 #include "client/json_output.h"
 #include "client/units.h"
 #include "storage/run_columns.h"
@@ -22,37 +23,11 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-std::string csv_cell(const Json& v) {
-  if (v.is_null()) return "";
-  if (v.is_number_float()) return storage::number_text(v.get<double>());
-  if (v.is_string()) {
-    const auto s = v.get<std::string>();
-    return s.find_first_of(",\"\n") == std::string::npos ? s : Json(s).dump();
-  }
-  return v.dump();
-}
-
 std::ostream& open_out(const std::string& path, std::ofstream& file) {
   if (path.empty()) return std::cout;
   file.open(path);
   if (!file) throw UsageError("--out: cannot write " + path);
   return file;
-}
-
-// Rows of one export, each a JSON object with the same keys: written as CSV (a header of the
-// keys) or as a JSON array.
-void write_rows(std::ostream& out, const std::vector<Json>& rows, bool csv,
-                const std::vector<std::string>& header) {
-  if (!csv) {
-    out << Json(rows).dump(2) << "\n";
-    return;
-  }
-  for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << header[i];
-  out << "\n";
-  for (const auto& r : rows) {
-    for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << csv_cell(r[header[i]]);
-    out << "\n";
-  }
 }
 
 }  // namespace
@@ -70,57 +45,16 @@ int export_command(RunSource& source, const QueryOptions& query, const ExportOpt
   if (o.format != "csv" && o.format != "json") {
     throw UsageError("--format: '" + o.format + "' is not csv or json");
   }
-  if (o.what != "runs" && o.what != "blocks" && o.what != "profiles" && o.what != "crossings") {
-    throw UsageError("--what: '" + o.what + "' is not runs, blocks, profiles or crossings");
-  }
+  check_export_kind(o.what, "--what");
   const auto rows = source.runs(query.resolve());
-  std::ofstream file;
-  std::ostream& out = open_out(o.out, file);
-  std::vector<Json> table;
-  std::vector<std::string> header;
-  if (o.what == "runs") {
-    for (const auto* c : storage::run_columns()) header.push_back(c->name());
-    for (const auto& r : rows) table.push_back(row_json(r));
-  } else if (o.what == "blocks") {
-    header = {"run_id", "index", "t_start_s", "t_end_s", "rate_beads_per_s"};
-    for (const auto& run : whole_runs_of(source, rows)) {
-      for (const auto& b : run.report().flow_rate().blocks()) {
-        table.push_back({{"run_id", run.summary().run_id()},
-                         {"index", b.index()},
-                         {"t_start_s", b.t_start_s()},
-                         {"t_end_s", b.t_end_s()},
-                         {"rate_beads_per_s", b.rate_beads_per_s()}});
-      }
-    }
-  } else if (o.what == "profiles") {
-    header = {"run_id", "bin", "x_over_r", "x_cm", "phi", "vz_cm_s", "vx_cm_s", "counts"};
-    for (const auto& run : whole_runs_of(source, rows)) {
-      const auto& p = run.report().profiles();
-      for (int k = 0; k < p.x_over_r_size(); ++k) {
-        table.push_back({{"run_id", run.summary().run_id()},
-                         {"bin", k},
-                         {"x_over_r", p.x_over_r(k)},
-                         {"x_cm", k < p.x_cm_size() ? Json(p.x_cm(k)) : Json(nullptr)},
-                         {"phi", p.phi(k)},
-                         {"vz_cm_s", p.vz_cm_s(k)},
-                         {"vx_cm_s", p.vx_cm_s(k)},
-                         {"counts", p.counts(k)}});
-      }
-    }
+  std::vector<v1::RunResult> runs;
+  if (o.what == "runs") {  // the rows are all it needs: no run is fetched whole
+    for (const auto& r : rows) *runs.emplace_back().mutable_summary() = r;
   } else {
-    header = {"run_id", "t_s", "x_cm", "vx_cm_s", "vz_cm_s"};
-    for (const auto& run : whole_runs_of(source, rows)) {
-      const auto& c = run.report().crossings();
-      for (int k = 0; k < c.t_s_size(); ++k) {
-        table.push_back({{"run_id", run.summary().run_id()},
-                         {"t_s", c.t_s(k)},
-                         {"x_cm", c.x_cm(k)},
-                         {"vx_cm_s", c.vx_cm_s(k)},
-                         {"vz_cm_s", c.vz_cm_s(k)}});
-      }
-    }
+    runs = whole_runs_of(source, rows);
   }
-  write_rows(out, table, o.format == "csv", header);
+  std::ofstream file;
+  write_export(open_out(o.out, file), export_table(o.what, runs), o.format == "csv");
   if (!o.out.empty()) {
     std::fprintf(stderr, "wrote %zu runs' %s to %s\n", rows.size(), o.what.c_str(), o.out.c_str());
   }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that siloflow's build, tests and tools need; `--test` adds those
-# only the test suite uses (clang's libFuzzer, systemd-analyze for the units).
+# only the test suite uses (clang's libFuzzer, systemd-analyze for the units, Chromium and
+# Selenium for the web view's browser test).
 # Idempotent: when everything is already there it prints nothing and does not touch apt.
 set -euo pipefail
 
@@ -10,11 +11,11 @@ PACKAGES=(
   libgrpc++-dev libgrpc-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libsqlite3-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
-  gnuplot-nox openssl
+  gnuplot-nox openssl libcpp-httplib-dev libjs-chart.js
   python3 python3-grpcio python3-protobuf python3-pandas python3-ase
 )
 if [ "${1:-}" = "--test" ]; then
-  PACKAGES+=(clang libclang-rt-14-dev systemd)
+  PACKAGES+=(clang libclang-rt-14-dev systemd chromium chromium-driver python3-selenium)
 fi
 
 missing=()

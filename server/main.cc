@@ -20,12 +20,14 @@
 
 #include "proto/message_limits.h"
 #include "server/service.h"
+#include "server/web_view.h"
 
 namespace {
 
 struct Options {
   std::string listen = "127.0.0.1:7421";
   std::string db, tokens, config, tls_cert, tls_key;
+  std::string http;  // the web view's HOST:PORT; empty: off
   int local_workers = 0;
   int worker_threads = 1;
   bool insecure = false;  // plain text on an address other hosts reach: the operator said so
@@ -53,6 +55,7 @@ void apply_config(Options& o, const CLI::App& app) {
   take("max_queued_per_owner", "--max-queued", o.service.max_queued_per_owner);
   take("restart_grace_ms", "--restart-grace-ms", o.service.restart_grace_ms);
   take("insecure", "--insecure", o.insecure);
+  take("http", "--http", o.http);
 }
 
 // 127.0.0.0/8, ::1, localhost and a Unix socket (unix:PATH, its file's permissions decide who):
@@ -64,11 +67,11 @@ bool is_loopback(const std::string& listen) {
 }
 
 // Tokens cross the network in the clear without TLS: refused unless the operator says so.
-void check_transport(const Options& o) {
-  if (!o.tls_cert.empty() || is_loopback(o.listen)) return;
+void check_transport(const Options& o, const char* flag, const std::string& listen) {
+  if (!o.tls_cert.empty() || is_loopback(listen)) return;
   if (!o.insecure) {
     throw std::runtime_error(
-        "--listen " + o.listen +
+        std::string(flag) + " " + listen +
         " is reachable from other hosts, and without TLS every token crosses the network in "
         "plain text; give --tls-cert and --tls-key, or --insecure (insecure = true in the "
         "config) on a network you trust");
@@ -76,7 +79,7 @@ void check_transport(const Options& o) {
   spdlog::warn(
       "listening on {} WITHOUT TLS (--insecure): tokens and results cross the network "
       "in plain text",
-      o.listen);
+      listen);
 }
 
 std::string read_file(const std::string& path) {
@@ -138,12 +141,15 @@ int main(int argc, char** argv) {
   app.add_option("--max-queued", o.service.max_queued_per_owner, "Queued jobs per owner");
   app.add_option("--restart-grace-ms", o.service.restart_grace_ms,
                  "After a restart, leases out get this long to be renewed before they expire");
+  app.add_option("--http", o.http,
+                 "HOST:PORT of the read-only web view (e.g. 127.0.0.1:7422; off unless given)");
   app.add_flag("--insecure", o.insecure,
                "Serve plain text on an address other hosts reach (without TLS)");
   try {
     app.parse(argc, argv);
     apply_config(o, app);
-    check_transport(o);
+    check_transport(o, "--listen", o.listen);
+    if (!o.http.empty()) check_transport(o, "--http", o.http);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {
@@ -192,6 +198,21 @@ int main(int argc, char** argv) {
     return 1;
   }
   state->set_health_service(server->GetHealthCheckService());
+  std::unique_ptr<siloflow::server::WebView> web;
+  if (!o.http.empty()) {
+    siloflow::server::WebViewConfig view;
+    view.listen = o.http, view.tls_cert = o.tls_cert, view.tls_key = o.tls_key;
+    try {
+      web = std::make_unique<siloflow::server::WebView>(*state, view);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "siloflowd: %s\n", e.what());
+      server->Shutdown();
+      return 1;
+    }
+    const std::string web_host = o.http.substr(0, o.http.rfind(':'));
+    spdlog::info("web view on {}://{}:{}/", o.tls_cert.empty() ? "http" : "https", web_host,
+                 web->port());
+  }
   const std::string host = o.listen.substr(0, o.listen.rfind(':'));
   const std::string address = host + ":" + std::to_string(port);
   spdlog::info("siloflowd listening on {} (store {})", address, o.db);
@@ -211,6 +232,7 @@ int main(int argc, char** argv) {
   sigwait(&stop_signals, &signal);
   spdlog::info("siloflowd stopping (signal {})", signal);
   for (pid_t pid : workers) kill(pid, SIGTERM);
+  web.reset();  // its live streams end first: a browser is told, not left hanging
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   state.reset();  // the store thread finishes its queued writes
   // Workers stop within a second or two (a running job is cancelled); past 10 s they are killed.

@@ -31,15 +31,6 @@ std::string random_id() {
   return buf;
 }
 
-// At most the first 40 bytes of a client's string, for a message or a log: input is never echoed
-// unbounded.
-std::string quoted_prefix(const std::string& text) {
-  constexpr std::size_t kShown = 40;
-  return text.size() <= kShown
-             ? text
-             : text.substr(0, kShown) + "... (" + std::to_string(text.size()) + " bytes)";
-}
-
 // The most jobs one sweep may create.
 constexpr int kMaxSweepJobs = 10000;
 
@@ -315,6 +306,7 @@ v1::Job SiloflowState::to_proto(const storage::JobRow& row) {
 void SiloflowState::publish(std::int64_t job_id, v1::JobEvent event) {
   event.set_job_id(std::to_string(job_id));
   event.set_sequence(++sequence_[job_id]);
+  if (event_listener_) event_listener_(event);
   const auto it = watchers_.find(job_id);
   if (it == watchers_.end()) return;
   const bool last =
@@ -333,6 +325,7 @@ void SiloflowState::publish_state(const storage::JobRow& row) {
     const auto it = watchers_.find(row.id);
     state_only.set_job_id(std::to_string(row.id));
     state_only.set_sequence(++sequence_[row.id]);
+    if (event_listener_) event_listener_(state_only);
     if (it != watchers_.end()) {
       for (auto* w : it->second) w->push(state_only, false);
     }
@@ -344,6 +337,28 @@ void SiloflowState::publish_state(const storage::JobRow& row) {
     }
   }
   publish(row.id, e);
+}
+
+v1::ServerStatus SiloflowState::server_status() {
+  v1::ServerStatus status;
+  status.set_store_writable(store_problem_.empty());
+  status.set_store_problem(store_problem_);
+  status.set_engine_version(SILOFLOW_ENGINE_VERSION);
+  status.set_schema_version(store_.schema_version());
+  for (const auto& [state, count] : queue_.state_counts()) {
+    if (state == v1::JOB_STATE_QUEUED) status.set_queued_jobs(count);
+    if (storage::is_active(state)) status.set_active_jobs(status.active_jobs() + count);
+  }
+  status.set_stored_runs(store_.run_count());
+  return status;
+}
+
+void SiloflowState::set_event_listener(std::function<void(const v1::JobEvent&)> listener) {
+  executor_->post([this, listener = std::move(listener)] { event_listener_ = listener; });
+}
+
+void SiloflowState::read(ReadPool::Task task) {
+  reads_.post(std::move(task));
 }
 
 void SiloflowState::watch(std::int64_t job_id, WatchReactor* w) {
@@ -573,7 +588,7 @@ grpc::ServerWriteReactor<v1::JobEvent>* ClientService::Watch(grpc::CallbackServe
   auto* w = new WatchReactor(s_, id.value_or(0));
   if (!auth.identity || !id) {
     w->fail(auth.identity
-                ? invalid("job_id must be a job number, got '" + quoted_prefix(req->job_id()) + "'")
+                ? invalid("job_id must be a job number, got '" + wire::quoted_prefix(req->job_id()) + "'")
                 : auth.status);
     return w;
   }
@@ -616,7 +631,7 @@ grpc::ServerUnaryReactor* ClientService::Get(grpc::CallbackServerContext* ctx,
   const auto id = parse_id(req->job_id());
   if (!id) {
     reactor->Finish(
-        invalid("job_id must be a job number, got '" + quoted_prefix(req->job_id()) + "'"));
+        invalid("job_id must be a job number, got '" + wire::quoted_prefix(req->job_id()) + "'"));
     return reactor;
   }
   s_.answer(reactor, [this, id, resp]() -> CallAnswer {
@@ -658,7 +673,7 @@ grpc::ServerUnaryReactor* ClientService::Cancel(grpc::CallbackServerContext* ctx
   const auto id = parse_id(req->job_id());
   if (!id) {
     reactor->Finish(
-        invalid("job_id must be a job number, got '" + quoted_prefix(req->job_id()) + "'"));
+        invalid("job_id must be a job number, got '" + wire::quoted_prefix(req->job_id()) + "'"));
     return reactor;
   }
   s_.answer(reactor, [this, id, resp, who]() -> CallAnswer {
@@ -725,15 +740,7 @@ grpc::ServerUnaryReactor* ClientService::GetServerStatus(grpc::CallbackServerCon
   SILOFLOW_ACCEPT(false, req);
   (void)who;
   s_.answer(reactor, [this, resp]() -> CallAnswer {
-    resp->set_store_writable(s_.store_problem().empty());
-    resp->set_store_problem(s_.store_problem());
-    resp->set_engine_version(SILOFLOW_ENGINE_VERSION);
-    resp->set_schema_version(s_.store().schema_version());
-    for (const auto& [state, count] : s_.queue().state_counts()) {
-      if (state == v1::JOB_STATE_QUEUED) resp->set_queued_jobs(count);
-      if (storage::is_active(state)) resp->set_active_jobs(resp->active_jobs() + count);
-    }
-    resp->set_stored_runs(s_.store().run_count());
+    *resp = s_.server_status();
     return grpc::Status::OK;
   });
   return reactor;
@@ -840,7 +847,7 @@ class UploadReactor : public grpc::ServerReadReactor<v1::ResultChunk> {
     if (!job) {
       // Expired and requeued, given back, or never granted: nothing of it is taken.
       return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                          "no job holds lease '" + quoted_prefix(c.lease().lease_id()) +
+                          "no job holds lease '" + wire::quoted_prefix(c.lease().lease_id()) +
                               "' (it expired, was given back, or was never granted)");
     }
     if (job->terminal()) return grpc::Status::OK;  // cancelled: its last uploads are moot

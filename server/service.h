@@ -83,10 +83,16 @@ class SiloflowState {
   // server's main thread once the health service exists.
   void set_health_service(grpc::HealthCheckServiceInterface* health);
 
+  // Runs `task` on a thread of the read pool, with its read-only store.
+  void read(ReadPool::Task task);
+  // Every event published from now on, on the store's thread (where it must not block): the web
+  // view's live stream. Set once.
+  void set_event_listener(std::function<void(const v1::JobEvent&)> listener);
+  static v1::Job to_proto(const storage::JobRow& row);
+
   // Executor thread only.
   storage::RunStore& store() { return store_; }
   storage::JobQueue& queue() { return queue_; }
-  v1::Job to_proto(const storage::JobRow& row);
   void publish_state(const storage::JobRow& row);
   void publish(std::int64_t job_id, v1::JobEvent event);
   void watch(std::int64_t job_id, WatchReactor* w);
@@ -101,6 +107,8 @@ class SiloflowState {
   void tick();
   // Empty while the store can be written; else why not (SQLite's reason).
   const std::string& store_problem() const { return store_problem_; }
+  // What GetServerStatus answers.
+  v1::ServerStatus server_status();
   // A worker renewed this lease: it no longer needs the grace.
   void lease_renewed(const std::string& lease_id) { graced_leases_.erase(lease_id); }
 
@@ -123,6 +131,7 @@ class SiloflowState {
   std::int64_t next_store_probe_ms_ = 0;
   std::int64_t store_down_since_ms_ = 0;
   grpc::HealthCheckServiceInterface* health_ = nullptr;
+  std::function<void(const v1::JobEvent&)> event_listener_;
   ReadPool reads_;
   std::unique_ptr<Executor> executor_;  // last: stops first
 };

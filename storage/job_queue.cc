@@ -293,7 +293,8 @@ std::vector<JobRow> JobQueue::list(const JobFilter& f) {
   add("state", f.state ? std::optional<std::string>(job_state_name(*f.state)) : std::nullopt);
   add("owner", f.owner);
   add("sweep_id", f.sweep_id);
-  sql += " ORDER BY id LIMIT ?" + std::to_string(args.size() + 2);
+  sql += std::string(" ORDER BY id") + (f.newest_first ? " DESC" : "") + " LIMIT ?" +
+         std::to_string(args.size() + 2);
   Statement s(db_.handle(), sql);
   s.bind(1, f.after_id);
   for (std::size_t i = 0; i < args.size(); ++i) s.bind(static_cast<int>(i) + 2, args[i]);
@@ -330,6 +331,14 @@ int JobQueue::queued_count(const std::string& owner) {
 std::map<JobState, std::int64_t> JobQueue::state_counts() {
   std::map<JobState, std::int64_t> counts;
   Statement s(db_.handle(), "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  while (s.step()) counts[job_state_from_name(s.text(0))] += s.integer(1);
+  return counts;
+}
+
+std::map<JobState, std::int64_t> JobQueue::sweep_state_counts(const std::string& sweep_id) {
+  std::map<JobState, std::int64_t> counts;
+  Statement s(db_.handle(), "SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ?1 GROUP BY state");
+  s.bind(1, sweep_id);
   while (s.step()) counts[job_state_from_name(s.text(0))] += s.integer(1);
   return counts;
 }

@@ -61,6 +61,7 @@ struct JobFilter {
   std::optional<std::string> owner, sweep_id;
   std::int64_t after_id = 0;
   int limit = 100;
+  bool newest_first = false;  // the newest `limit` jobs (after_id still applies)
 };
 
 class JobQueue {
@@ -110,6 +111,8 @@ class JobQueue {
   int queued_count(const std::string& owner);
   // How many jobs are in each state.
   std::map<JobState, std::int64_t> state_counts();
+  // The same, of one sweep's jobs.
+  std::map<JobState, std::int64_t> sweep_state_counts(const std::string& sweep_id);
 
  private:
   SubmitOutcome submit_within(const NewJob& job);

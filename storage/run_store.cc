@@ -3,6 +3,7 @@
 #include "storage/run_columns.h"
 #include "storage/run_row.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -324,37 +325,53 @@ std::int64_t RunStore::insert_within(const v1::RunReport& report, const std::str
   return id;
 }
 
-std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q,
-                                            std::string* next_page_token) {
-  std::string sql = "SELECT " + run_column_list() + " FROM runs WHERE run_id > ?1";
-  int next = 2;
+// The WHERE clause of a query's ranges and filters, and the values to bind to it, from ?2 on (?1
+// is the caller's).
+struct RunStore::Selection {
+  std::string where;
   std::vector<std::pair<int, double>> reals;
   std::vector<std::pair<int, std::string>> texts;
+  int next = 2;  // the first parameter after the selection's
+  void bind(Statement& s) const {
+    for (const auto& [i, v] : reals) s.bind(i, v);
+    for (const auto& [i, v] : texts) s.bind(i, v);
+  }
+};
+
+RunStore::Selection RunStore::select(const v1::QueryRunsRequest& q) {
+  Selection sel;
   // Each range twice: on the R*Tree of the parameters (runs_box: the candidates, fast) and on
   // the runs themselves (exact). Both with the same bound parameters.
   std::string box;
   auto range = [&](const char* column, const char* box_column, bool has, const v1::Range& r) {
     if (!has) return;
-    const std::string lo = "?" + std::to_string(next), hi = "?" + std::to_string(next + 1);
-    sql += std::string(" AND ") + column + " BETWEEN " + lo + " AND " + hi;
+    const std::string lo = "?" + std::to_string(sel.next), hi = "?" + std::to_string(sel.next + 1);
+    sel.where += std::string(" AND ") + column + " BETWEEN " + lo + " AND " + hi;
     box += std::string(box.empty() ? "" : " AND ") + box_column + "_hi >= " + lo + " AND " +
            box_column + "_lo <= " + hi;
-    reals.push_back({next++, r.lo() - tolerance(r.lo())});
-    reals.push_back({next++, r.hi() + tolerance(r.hi())});
+    sel.reals.push_back({sel.next++, r.lo() - tolerance(r.lo())});
+    sel.reals.push_back({sel.next++, r.hi() + tolerance(r.hi())});
   };
   range("hopper_angle_deg", "hopper_angle", q.has_hopper_angle_deg(), q.hopper_angle_deg());
   range("orifice_radius_cm", "orifice_radius", q.has_orifice_radius_cm(), q.orifice_radius_cm());
   range("gap_over_d", "gap", q.has_gap_over_d(), q.gap_over_d());
   range("plate_friction", "plate_friction", q.has_plate_friction(), q.plate_friction());
-  if (!box.empty()) sql += " AND run_id IN (SELECT run_id FROM runs_box WHERE " + box + ")";
+  if (!box.empty()) sel.where += " AND run_id IN (SELECT run_id FROM runs_box WHERE " + box + ")";
   auto equals = [&](const char* column, bool has, const std::string& v) {
     if (!has) return;
-    sql += std::string(" AND ") + column + " = ?" + std::to_string(next);
-    texts.push_back({next++, v});
+    sel.where += std::string(" AND ") + column + " = ?" + std::to_string(sel.next);
+    sel.texts.push_back({sel.next++, v});
   };
   equals("state", q.has_state(), q.state());
   equals("owner", q.has_owner(), q.owner());
-  sql += " ORDER BY run_id LIMIT ?" + std::to_string(next);
+  return sel;
+}
+
+std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q,
+                                            std::string* next_page_token) {
+  const Selection sel = select(q);
+  const std::string sql = "SELECT " + run_column_list() + " FROM runs WHERE run_id > ?1" +
+                          sel.where + " ORDER BY run_id LIMIT ?" + std::to_string(sel.next);
   std::int64_t after = 0;
   if (!q.page_token().empty()) {
     try {
@@ -365,10 +382,9 @@ std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q,
   }
   Statement s(db_.handle(), sql);
   s.bind(1, after);
-  for (const auto& [i, v] : reals) s.bind(i, v);
-  for (const auto& [i, v] : texts) s.bind(i, v);
+  sel.bind(s);
   const int limit = q.page_size() > 0 ? std::min(q.page_size(), kMaxPageSize) : kMaxPageSize;
-  s.bind(next, std::int64_t{limit});
+  s.bind(sel.next, std::int64_t{limit});
   std::vector<v1::RunSummary> out;
   while (s.step()) out.push_back(read_row(s));
   if (next_page_token) {
@@ -376,6 +392,37 @@ std::vector<v1::RunSummary> RunStore::query(const v1::QueryRunsRequest& q,
     *next_page_token = full ? std::to_string(out.back().run_id()) : std::string();
   }
   return out;
+}
+
+RunStore::SortedPage RunStore::query_sorted(const v1::QueryRunsRequest& q,
+                                            const std::string& column, bool descending,
+                                            std::int64_t offset, int limit) {
+  const auto& columns = run_columns();
+  if (std::none_of(columns.begin(), columns.end(), [&](Column c) { return c->name() == column; })) {
+    throw StoreError("sort: '" + column + "' is not a column of the runs");
+  }
+  if (offset < 0) throw StoreError("offset must not be negative, got " + std::to_string(offset));
+  limit = std::clamp(limit, 1, kMaxPageSize);
+  const Selection sel = select(q);
+  SortedPage page;
+  {
+    Statement count(db_.handle(), "SELECT COUNT(*) FROM runs WHERE ?1 = ?1" + sel.where);
+    count.bind(1, std::int64_t{0});
+    sel.bind(count);
+    count.step();
+    page.total = count.integer(0);
+  }
+  // An absent value (a run with no fit) sorts last either way; ties in run_id order.
+  Statement s(db_.handle(), "SELECT " + run_column_list() + " FROM runs WHERE ?1 = ?1" +
+                                sel.where + " ORDER BY " + column + " IS NULL, " + column +
+                                (descending ? " DESC" : " ASC") + ", run_id LIMIT ?" +
+                                std::to_string(sel.next) + " OFFSET ?" +
+                                std::to_string(sel.next + 1));
+  s.bind(1, std::int64_t{0});
+  sel.bind(s);
+  s.bind(sel.next, std::int64_t{limit}).bind(sel.next + 1, offset);
+  while (s.step()) page.runs.push_back(read_row(s));
+  return page;
 }
 
 std::vector<v1::RunSummary> RunStore::query_all(v1::QueryRunsRequest request) {

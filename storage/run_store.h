@@ -38,6 +38,16 @@ class RunStore {
                                     std::string* next_page_token = nullptr);
   // Every page of it.
   std::vector<v1::RunSummary> query_all(v1::QueryRunsRequest request);
+  // The same selection (its page token and size ignored) sorted by one of the runs' columns
+  // (RunSummary's field names), `limit` rows (1 to 1000) from `offset`, with how many match in
+  // all: what a table in a page sorts and pages by. Throws StoreError naming a column that is
+  // not one.
+  struct SortedPage {
+    std::vector<v1::RunSummary> runs;
+    std::int64_t total = 0;
+  };
+  SortedPage query_sorted(const v1::QueryRunsRequest& request, const std::string& column,
+                          bool descending, std::int64_t offset, int limit);
   std::optional<v1::RunResult> get(std::int64_t run_id);
   int schema_version();
   std::int64_t run_count();
@@ -48,6 +58,8 @@ class RunStore {
   Database& database() { return db_; }
 
  private:
+  struct Selection;
+  static Selection select(const v1::QueryRunsRequest& request);
   void migrate();
   void move_reports_into_messages();  // schema 3 → 4
   // Every row derived again from its report (read from `report_column` of the row's SELECT),

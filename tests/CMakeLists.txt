@@ -101,3 +101,10 @@ add_test(NAME snapshots_read_by_ase
   COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/snapshot_ase_test.py)
 set_tests_properties(snapshots_read_by_ase PROPERTIES LABELS integration TIMEOUT 300
   SKIP_RETURN_CODE 77 ENVIRONMENT "SILOFLOW_CLI=$<TARGET_FILE:siloflow>")
+
+# The web view in headless Chromium (Debian's chromium, chromium-driver and python3-selenium,
+# installed by deploy/install-deps.sh --test); screenshots of each page land in the build tree.
+add_test(NAME web_view_in_a_browser
+  COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/web_view_test.py)
+set_tests_properties(web_view_in_a_browser PROPERTIES LABELS integration TIMEOUT 400
+  ENVIRONMENT "SILOFLOWD=$<TARGET_FILE:siloflowd>;SILOFLOW_CLI=$<TARGET_FILE:siloflow>;SILOFLOW_SCREENSHOTS=${CMAKE_BINARY_DIR}/web_view_screenshots")

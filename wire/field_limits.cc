@@ -58,4 +58,11 @@ std::optional<std::string> oversized_field(const google::protobuf::Message& mess
   return check(message, limits, "");
 }
 
+std::string quoted_prefix(const std::string& text) {
+  constexpr std::size_t kShown = 40;
+  return text.size() <= kShown
+             ? text
+             : text.substr(0, kShown) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
 }  // namespace siloflow::wire

@@ -27,4 +27,8 @@ inline constexpr FieldLimits kUploadLimits = {16384, 1 << 30};
 std::optional<std::string> oversized_field(const google::protobuf::Message& message,
                                            const FieldLimits& limits);
 
+// At most the first 40 bytes of a client's string, for a message or a log: input is never echoed
+// unbounded.
+std::string quoted_prefix(const std::string& text);
+
 }  // namespace siloflow::wire

@@ -1,0 +1,67 @@
+#include "server/event_hub.h"
+
+#include "client/json_output.h"
+#include "storage/job_state.h"
+
+namespace siloflow::server {
+
+void EventHub::publish(const v1::JobEvent& event) {
+  v1::JobEvent sent = event;
+  if (sent.has_result()) sent.mutable_result()->clear_report();  // the row is what a list shows
+  nlohmann::ordered_json json = cli::message_json(sent);
+  const std::int64_t job_id = std::stoll(event.job_id());
+  std::lock_guard lock(mutex_);
+  if (event.has_progress()) live_[job_id].progress = json["progress"];
+  if (event.has_block()) live_[job_id].blocks.push_back(json["block"]);
+  // Ended, or back in the queue (a resumed run sends its blocks again): nothing live to keep.
+  if (event.has_result() || (event.has_state() && !storage::is_active(event.state().state()))) {
+    live_.erase(job_id);
+  }
+  ring_.push_back(json.dump());
+  ++last_;
+  if (ring_.size() > capacity_) ring_.pop_front();
+  wake_.notify_all();
+}
+
+EventHub::Batch EventHub::wait(std::uint64_t after, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  wake_.wait_for(lock, timeout, [&] { return closed_ || last_ > after; });
+  Batch batch;
+  batch.closed = closed_;
+  const std::uint64_t first = last_ - ring_.size() + 1;  // the number of ring_.front()
+  if (after + 1 < first) {
+    batch.missed = true;
+    after = first - 1;
+  }
+  for (std::uint64_t n = after + 1; n <= last_; ++n) {
+    batch.events.emplace_back(n, ring_[n - first]);
+  }
+  return batch;
+}
+
+std::uint64_t EventHub::last_number() {
+  std::lock_guard lock(mutex_);
+  return last_;
+}
+
+void EventHub::close() {
+  std::lock_guard lock(mutex_);
+  closed_ = true;
+  wake_.notify_all();
+}
+
+nlohmann::ordered_json EventHub::live(std::int64_t job_id) {
+  std::lock_guard lock(mutex_);
+  const auto it = live_.find(job_id);
+  if (it == live_.end()) return nullptr;
+  return {{"progress", it->second.progress}, {"blocks", it->second.blocks}};
+}
+
+std::map<std::int64_t, nlohmann::ordered_json> EventHub::live_progress() {
+  std::lock_guard lock(mutex_);
+  std::map<std::int64_t, nlohmann::ordered_json> out;
+  for (const auto& [id, l] : live_) out[id] = l.progress;
+  return out;
+}
+
+}  // namespace siloflow::server
