@@ -6,8 +6,15 @@
 namespace siloflow::server {
 
 void EventHub::publish(const v1::JobEvent& event) {
-  v1::JobEvent sent = event;
-  if (sent.has_result()) sent.mutable_result()->clear_report();  // the row is what a list shows
+  // A result goes as its row, which is what a list shows (the report, with a paper-scale run's
+  // 10^5 crossings, is not even copied).
+  v1::JobEvent row_only;
+  if (event.has_result()) {
+    row_only.set_job_id(event.job_id());
+    row_only.set_sequence(event.sequence());
+    *row_only.mutable_result()->mutable_summary() = event.result().summary();
+  }
+  const v1::JobEvent& sent = event.has_result() ? row_only : event;
   nlohmann::ordered_json json = cli::message_json(sent);
   const std::int64_t job_id = std::stoll(event.job_id());
   std::lock_guard lock(mutex_);

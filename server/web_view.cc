@@ -87,9 +87,9 @@ std::int64_t int_param(const httplib::Request& req, const char* key, std::int64_
   std::int64_t v = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
-    throw HttpError(400, std::string(key) + ": expected a whole number from " +
-                             std::to_string(lo) + " to " + std::to_string(hi) + ", got '" +
-                             wire::quoted_prefix(text) + "'");
+    throw HttpError(400, std::string(key) + ": expected a whole number from " + std::to_string(lo) +
+                             " to " + std::to_string(hi) + ", got '" + wire::quoted_prefix(text) +
+                             "'");
   }
   return v;
 }
@@ -335,24 +335,23 @@ void WebView::Impl::run_routes() {
               }));
   });
   // A run's export, as `siloflow export --what WHAT --format csv|json` writes it.
-  http->Get(R"(/api/runs/(\d+)/(runs|blocks|profiles|crossings)\.(csv|json))",
-            [this](const httplib::Request& req, httplib::Response& res) {
-              require_user(req);
-              const std::int64_t id = path_id(req);
-              const std::string what = req.matches[2], format = req.matches[3];
-              const Json text = read([=](storage::RunStore& store) {
-                const auto run = store.get(id);
-                if (!run) throw HttpError(404, "no run " + std::to_string(id));
-                std::ostringstream out;
-                cli::write_export(out, cli::export_table(what, {*run}), format == "csv");
-                return Json(out.str());
-              });
-              res.set_header("Content-Disposition", "attachment; filename=\"run-" +
-                                                        std::to_string(id) + "-" + what + "." +
-                                                        format + "\"");
-              res.set_content(text.get<std::string>(),
-                              format == "csv" ? "text/csv" : "application/json");
-            });
+  http->Get(
+      R"(/api/runs/(\d+)/(runs|blocks|profiles|crossings)\.(csv|json))",
+      [this](const httplib::Request& req, httplib::Response& res) {
+        require_user(req);
+        const std::int64_t id = path_id(req);
+        const std::string what = req.matches[2], format = req.matches[3];
+        const Json text = read([=](storage::RunStore& store) {
+          const auto run = store.get(id);
+          if (!run) throw HttpError(404, "no run " + std::to_string(id));
+          std::ostringstream out;
+          cli::write_export(out, cli::export_table(what, {*run}), format == "csv");
+          return Json(out.str());
+        });
+        res.set_header("Content-Disposition", "attachment; filename=\"run-" + std::to_string(id) +
+                                                  "-" + what + "." + format + "\"");
+        res.set_content(text.get<std::string>(), format == "csv" ? "text/csv" : "application/json");
+      });
   http->Get("/api/fit", [this](const httplib::Request& req, httplib::Response& res) {
     require_user(req);
     const auto query = selection(req);
@@ -397,10 +396,8 @@ void WebView::Impl::live_stream(const httplib::Request& req, httplib::Response& 
 }
 
 void WebView::Impl::routes() {
-  http->set_exception_handler(
-      [](const httplib::Request&, httplib::Response& res, std::exception_ptr failure) {
-        answer_failure(res, failure);
-      });
+  http->set_exception_handler([](const httplib::Request&, httplib::Response& res,
+                                 std::exception_ptr failure) { answer_failure(res, failure); });
   // Nothing of the page runs from elsewhere or inline: a string from the store that slipped into
   // the document as markup could not run as script.
   http->set_default_headers({{"Content-Security-Policy",
@@ -410,9 +407,8 @@ void WebView::Impl::routes() {
   page_routes();
   job_routes();
   run_routes();
-  http->Get("/api/events", [this](const httplib::Request& req, httplib::Response& res) {
-    live_stream(req, res);
-  });
+  http->Get("/api/events",
+            [this](const httplib::Request& req, httplib::Response& res) { live_stream(req, res); });
   http->Get("/api/status", [this](const httplib::Request& req, httplib::Response& res) {
     const auto who = require_user(req);
     Json status = on_store_thread([this] { return cli::message_json(state.server_status()); });
@@ -470,11 +466,13 @@ WebView::WebView(SiloflowState& state, WebViewConfig config)
   if (host.size() > 2 && host.front() == '[') host = host.substr(1, host.size() - 2);
   int port = 0;
   const auto port_text = colon == std::string::npos ? "" : c.listen.substr(colon + 1);
-  const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  const auto [end, ec] =
+      std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
   if (colon == std::string::npos || ec != std::errc() || port < 0 || port > 65535) {
     throw std::runtime_error("--http: '" + c.listen + "' is not HOST:PORT");
   }
-  impl_->port = port == 0 ? http.bind_to_any_port(host) : (http.bind_to_port(host, port) ? port : -1);
+  impl_->port =
+      port == 0 ? http.bind_to_any_port(host) : (http.bind_to_port(host, port) ? port : -1);
   if (impl_->port <= 0) throw std::runtime_error("--http: cannot listen on " + c.listen);
   impl_->thread = std::thread([this] { impl_->http->listen_after_bind(); });
 }

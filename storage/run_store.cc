@@ -413,8 +413,8 @@ RunStore::SortedPage RunStore::query_sorted(const v1::QueryRunsRequest& q,
     page.total = count.integer(0);
   }
   // An absent value (a run with no fit) sorts last either way; ties in run_id order.
-  Statement s(db_.handle(), "SELECT " + run_column_list() + " FROM runs WHERE ?1 = ?1" +
-                                sel.where + " ORDER BY " + column + " IS NULL, " + column +
+  Statement s(db_.handle(), "SELECT " + run_column_list() + " FROM runs WHERE ?1 = ?1" + sel.where +
+                                " ORDER BY " + column + " IS NULL, " + column +
                                 (descending ? " DESC" : " ASC") + ", run_id LIMIT ?" +
                                 std::to_string(sel.next) + " OFFSET ?" +
                                 std::to_string(sel.next + 1));

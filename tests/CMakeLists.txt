@@ -22,8 +22,9 @@ add_executable(unit_tests
   unit/spec_limits_test.cc
   unit/auth_test.cc
   unit/field_limits_test.cc
+  unit/event_hub_test.cc
 )
-target_link_libraries(unit_tests PRIVATE siloflow_cli_core siloflow_server GTest::gtest_main)
+target_link_libraries(unit_tests PRIVATE siloflow_cli_core siloflow_web GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE SILOFLOW_CLI_PATH="$<TARGET_FILE:siloflow>"
   SILOFLOW_UNITS_CASES="${CMAKE_CURRENT_SOURCE_DIR}/unit/units_cases.json"
   SILOFLOW_PROTO_FILE="${PROJECT_SOURCE_DIR}/proto/siloflow/v1/siloflow.proto")

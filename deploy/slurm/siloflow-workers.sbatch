@@ -9,9 +9,10 @@
 set -euo pipefail
 : "${SILOFLOW_SERVER:?set SILOFLOW_SERVER=host:port of siloflowd}"
 : "${SILOFLOW_TOKEN_FILE:=$HOME/.config/siloflow/worker.token}"
-# A worker stopped by Slurm (SIGTERM at the time limit, or preempted) loses its lease; the server
-# requeues the job, and the next worker resumes it from its last checkpoint (every
-# SILOFLOW_CHECKPOINT_S seconds of wall time; set SILOFLOW_TLS_CA if the server serves TLS).
+# A worker stopped by Slurm (SIGTERM at the time limit, scancel, preemption) sends a last
+# checkpoint and gives its lease back: the job is queued again at once, its attempt not counted,
+# and the next worker resumes it from that checkpoint (one is also sent every
+# SILOFLOW_CHECKPOINT_S seconds of wall time). Set SILOFLOW_TLS_CA if the server serves TLS.
 exec siloflow-worker --server "$SILOFLOW_SERVER" --token-file "$SILOFLOW_TOKEN_FILE" \
   --threads "${SLURM_CPUS_PER_TASK:-1}" --worker-id "$(hostname)-${SLURM_ARRAY_TASK_ID:-0}" \
   --checkpoint-interval "${SILOFLOW_CHECKPOINT_S:-60}" ${SILOFLOW_TLS_CA:+--tls-ca "$SILOFLOW_TLS_CA"}

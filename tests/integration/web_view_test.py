@@ -211,6 +211,12 @@ class WebViewTest(unittest.TestCase):
         wait_for(lambda: len(self.browser.find_elements(By.CSS_SELECTOR, "canvas")) >= 4, 10,
                  "the run's charts")
         self.shot("run")
+        self.browser.set_window_size(390, 844)  # a phone
+        self.browser.refresh()
+        wait_for(lambda: len(self.browser.find_elements(By.CSS_SELECTOR, "canvas")) >= 4, 10,
+                 "the run's charts on a phone")
+        self.shot("run-phone")
+        self.browser.set_window_size(1280, 860)
         status, _ = self.api(f"/api/runs/{long_run}")
         self.assertEqual(status, 200)
         with urllib.request.urlopen(urllib.request.Request(

@@ -258,6 +258,27 @@ TEST_F(RunStoreTest, ATransactionInsideAnotherIsASavepoint) {
   EXPECT_EQ(store.run_count(), 1);
 }
 
+// The web view's runs table: sorted by any column, paged by offset, with the count of all that
+// match; a run with no value sorts last either way; a name that is not a column is refused.
+TEST_F(RunStoreTest, SortsAndPagesBySomeColumn) {
+  RunStore store(path_);
+  for (double r : {1.5, 1.0, 2.0, 1.2}) insert(store, 0, r, 1.1, 0.23);
+  insert(store, 30, 1.1, 1.1, 0.23);
+  v1::QueryRunsRequest q;
+  *q.mutable_hopper_angle_deg() = exactly(0);
+  auto page = store.query_sorted(q, "orifice_radius_cm", false, 0, 3);
+  EXPECT_EQ(page.total, 4);
+  ASSERT_EQ(page.runs.size(), 3u);
+  EXPECT_EQ(page.runs[0].orifice_radius_cm(), 1.0);
+  EXPECT_EQ(page.runs[2].orifice_radius_cm(), 1.5);
+  page = store.query_sorted(q, "orifice_radius_cm", true, 3, 3);
+  ASSERT_EQ(page.runs.size(), 1u);
+  EXPECT_EQ(page.runs[0].orifice_radius_cm(), 1.0);  // the last of the descending order
+  EXPECT_THROW(store.query_sorted(q, "run_id; DROP TABLE runs", false, 0, 3), StoreError);
+  EXPECT_THROW(store.query_sorted(q, "run_id", false, -1, 3), StoreError);
+  EXPECT_EQ(store.run_count(), 5);
+}
+
 // A store written by the schema-3 siloflow (its runs table and a report as it wrote them: JSON
 // under the old names) opens as schema 4 with nothing lost.
 TEST_F(RunStoreTest, MigratesASchema3StoreWithItsJsonReports) {
