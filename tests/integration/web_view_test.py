@@ -239,5 +239,48 @@ class WebViewTest(unittest.TestCase):
         self.assertEqual(self.server.wait(timeout=15), 0)
 
 
+class WebViewTlsTest(unittest.TestCase):
+    """With --tls-cert the view is HTTPS only, and its cookie is Secure."""
+
+    def test_serves_https_with_the_servers_certificate(self):
+        d = tempfile.mkdtemp(prefix="siloflow_web_tls_")
+        try:
+            subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout",
+                            f"{d}/key.pem", "-out", f"{d}/cert.pem", "-days", "1", "-subj",
+                            "/CN=localhost", "-addext", "subjectAltName=IP:127.0.0.1"],
+                           check=True, capture_output=True)
+            with open(f"{d}/tokens.txt", "w") as f:
+                f.write("tok-ana ana user\n")
+            os.chmod(f"{d}/tokens.txt", 0o600)
+            with open(f"{d}/server.log", "w+") as log:
+                server = subprocess.Popen(
+                    [os.environ["SILOFLOWD"], "--listen", "127.0.0.1:0", "--http", "127.0.0.1:0",
+                     "--db", f"{d}/runs.sqlite", "--tokens", f"{d}/tokens.txt",
+                     "--tls-cert", f"{d}/cert.pem", "--tls-key", f"{d}/key.pem"],
+                    stdout=log, stderr=subprocess.STDOUT)
+                try:
+                    def port():
+                        log.seek(0)
+                        m = re.search(r"web view on https://127\.0\.0\.1:(\d+)/", log.read())
+                        return m and m.group(1)
+                    p = wait_for(port, 10, "the HTTPS view")
+                    import ssl
+                    context = ssl.create_default_context(cafile=f"{d}/cert.pem")
+                    request = urllib.request.Request(f"https://127.0.0.1:{p}/api/login",
+                                                     data=b"tok-ana", method="POST")
+                    with urllib.request.urlopen(request, context=context, timeout=10) as r:
+                        cookie = r.headers["Set-Cookie"]
+                    self.assertIn("HttpOnly", cookie)
+                    self.assertIn("SameSite=Strict", cookie)
+                    self.assertIn("Secure", cookie)
+                    with self.assertRaises(Exception):  # plain HTTP gets no page
+                        urllib.request.urlopen(f"http://127.0.0.1:{p}/", timeout=5).read()
+                finally:
+                    server.send_signal(signal.SIGTERM)
+                    self.assertEqual(server.wait(timeout=15), 0)
+        finally:
+            shutil.rmtree(d, ignore_errors=True)
+
+
 if __name__ == "__main__":
     unittest.main()
