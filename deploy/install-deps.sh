@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that siloflow's build, tests and tools need; `--test` adds those
 # only the test suite uses (clang's libFuzzer, systemd-analyze for the units, Chromium and
-# Selenium for the web view's browser test).
+# Selenium for the web view's browser test, a single-node Slurm for the workers' array).
 # Idempotent: when everything is already there it prints nothing and does not touch apt.
 set -euo pipefail
 
@@ -15,7 +15,8 @@ PACKAGES=(
   python3 python3-grpcio python3-protobuf python3-pandas python3-ase
 )
 if [ "${1:-}" = "--test" ]; then
-  PACKAGES+=(clang libclang-rt-14-dev systemd chromium chromium-driver python3-selenium)
+  PACKAGES+=(clang libclang-rt-14-dev systemd chromium chromium-driver python3-selenium
+    slurm-wlm munge iproute2)
 fi
 
 missing=()

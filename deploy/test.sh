@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what the build needs, builds siloflow, and runs every test: the systemd units' check, the
-# release build's unit, physics, integration and fault tests, the unit tests again under
+# release build's unit, physics, integration, fault and Slurm tests, the unit tests again under
 # AddressSanitizer + UndefinedBehaviorSanitizer, the threaded ones under ThreadSanitizer, and a
 # short libFuzzer run.
 set -euo pipefail
@@ -19,6 +19,8 @@ ctest --test-dir build -L physics --output-on-failure
 ctest --test-dir build -L integration --output-on-failure
 # The server SIGKILLed at random instants during a sweep (bounded: 20 kills, minutes).
 ctest --test-dir build -L fault --output-on-failure
+# The Slurm array of workers on a real single-node Slurm: one task stopped, its job resumed.
+ctest --test-dir build -L slurm --output-on-failure
 
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSILOFLOW_SANITIZE=ON \
   -DSILOFLOW_BUILD_BENCH=OFF >/dev/null

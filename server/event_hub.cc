@@ -16,6 +16,7 @@ void EventHub::publish(const v1::JobEvent& event) {
   }
   const v1::JobEvent& sent = event.has_result() ? row_only : event;
   nlohmann::ordered_json json = cli::message_json(sent);
+  if (sent.has_state()) json["state"]["state"] = storage::job_state_name(sent.state().state());
   const std::int64_t job_id = std::stoll(event.job_id());
   std::lock_guard lock(mutex_);
   if (event.has_progress()) live_[job_id].progress = json["progress"];

@@ -126,6 +126,7 @@ std::int64_t path_id(const httplib::Request& req) {
 Json job_json(const storage::JobRow& row) {
   const v1::Job job = SiloflowState::to_proto(row);
   Json out = cli::message_json(job);
+  out["state"] = storage::job_state_name(job.state());  // as `siloflow jobs --json` names it
   out["parameters"] = cli::message_json(wire::to_job_spec(wire::to_discharge_spec(job.spec()), 0));
   return out;
 }

@@ -109,3 +109,11 @@ add_test(NAME web_view_in_a_browser
   COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/web_view_test.py)
 set_tests_properties(web_view_in_a_browser PROPERTIES LABELS integration TIMEOUT 400
   ENVIRONMENT "SILOFLOWD=$<TARGET_FILE:siloflowd>;SILOFLOW_CLI=$<TARGET_FILE:siloflow>;SILOFLOW_SCREENSHOTS=${CMAKE_BINARY_DIR}/web_view_screenshots")
+
+# deploy/slurm/siloflow-workers.sbatch on a real single-node Slurm started by the test in a
+# network namespace of its own (root, slurm-wlm and munge; 77: cannot run here, with the reason).
+add_test(NAME slurm_workers_resume_a_stopped_job
+  COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_workers_test.py)
+set_tests_properties(slurm_workers_resume_a_stopped_job PROPERTIES LABELS slurm TIMEOUT 900
+  SKIP_RETURN_CODE 77
+  ENVIRONMENT "SILOFLOWD=$<TARGET_FILE:siloflowd>;SILOFLOW_WORKER=$<TARGET_FILE:siloflow-worker>;SILOFLOW_CLI=$<TARGET_FILE:siloflow>;SILOFLOW_SBATCH=${PROJECT_SOURCE_DIR}/deploy/slurm/siloflow-workers.sbatch")

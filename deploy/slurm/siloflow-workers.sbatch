@@ -9,7 +9,8 @@
 set -euo pipefail
 : "${SILOFLOW_SERVER:?set SILOFLOW_SERVER=host:port of siloflowd}"
 : "${SILOFLOW_TOKEN_FILE:=$HOME/.config/siloflow/worker.token}"
-# A worker stopped by Slurm (SIGTERM at the time limit, scancel, preemption) sends a last
+# A worker stopped by Slurm (SIGTERM at the time limit or preemption, `scancel --signal=TERM
+# --full`: this script execs the worker, so it is the batch shell, not a job step) sends a last
 # checkpoint and gives its lease back: the job is queued again at once, its attempt not counted,
 # and the next worker resumes it from that checkpoint (one is also sent every
 # SILOFLOW_CHECKPOINT_S seconds of wall time). Set SILOFLOW_TLS_CA if the server serves TLS.

@@ -185,7 +185,7 @@ class WebViewTest(unittest.TestCase):
         self.shot("job")
 
         # Both finish; the runs table has the CLI's Q, and a filter narrows it.
-        wait_for(lambda: all(j["state"] == "JOB_STATE_SUCCEEDED"
+        wait_for(lambda: all(j["state"] == "succeeded"
                              for j in self.api("/api/jobs")[1]["jobs"]), 180, "both jobs to finish")
         runs = json.loads(self.cli("runs --json"))
         self.assertEqual(len(runs), 2)
