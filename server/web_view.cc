@@ -209,36 +209,35 @@ Identity WebView::Impl::require_user(const httplib::Request& req) const {
   return *identity;
 }
 
-Json WebView::Impl::read(std::function<Json(storage::RunStore&)> work) const {
+// Hands `work` to `post` (which runs it on some thread with its arguments) and waits for its
+// answer, or its exception, for at most kReadTimeout.
+template <class Post, class Work>
+Json await_answer(Post post, Work work, const char* who) {
   auto promise = std::make_shared<std::promise<Json>>();
   auto answer = promise->get_future();
-  state.read([promise, work = std::move(work)](ReadPool::Connection& connection) {
+  post([promise, work = std::move(work)](auto&... args) {
     try {
-      promise->set_value(work(connection.store()));
+      promise->set_value(work(args...));
     } catch (...) {
       promise->set_exception(std::current_exception());
     }
   });
   if (answer.wait_for(kReadTimeout) != std::future_status::ready) {
-    throw HttpError(503, "the run store did not answer within 10 s; try again");
+    throw HttpError(503, std::string(who) + " did not answer within 10 s; try again");
   }
   return answer.get();
 }
 
+Json WebView::Impl::read(std::function<Json(storage::RunStore&)> work) const {
+  auto post = [this](auto task) {
+    state.read([task](ReadPool::Connection& connection) mutable { task(connection.store()); });
+  };
+  return await_answer(post, std::move(work), "the run store");
+}
+
 Json WebView::Impl::on_store_thread(std::function<Json()> work) const {
-  auto promise = std::make_shared<std::promise<Json>>();
-  auto answer = promise->get_future();
-  state.executor().post([promise, work = std::move(work)] {
-    try {
-      promise->set_value(work());
-    } catch (...) {
-      promise->set_exception(std::current_exception());
-    }
-  });
-  if (answer.wait_for(kReadTimeout) != std::future_status::ready) {
-    throw HttpError(503, "the server's store thread did not answer within 10 s; try again");
-  }
-  return answer.get();
+  auto post = [this](auto task) { state.executor().post([task]() mutable { task(); }); };
+  return await_answer(post, std::move(work), "the server's store thread");
 }
 
 void WebView::Impl::page_routes() {

@@ -17,8 +17,8 @@ import re
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
-import time
 import unittest
 import urllib.error
 import urllib.request
@@ -30,6 +30,9 @@ from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from waiting import wait_for  # noqa: E402  (tests/waiting.py)
+
 SCRIPT_OWNER = "<script>alert(1)</script>"
 # Small runs: a 3 cm silo of 500 beads, reinjected; the first measures blocks for some seconds,
 # so the page sees it run, the second is short.
@@ -37,16 +40,6 @@ LONG_JOB = "--width 3cm --radius 0.4cm --beads 500 --reinject --blocks 14 --bloc
            "--settle-time 0.05s"
 SHORT_JOB = "--width 3cm --radius 0.5cm --beads 500 --reinject --blocks 3 --block-size 20 " \
             "--settle-time 0.05s"
-
-
-def wait_for(predicate, timeout, what):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.2)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 class WebViewTest(unittest.TestCase):

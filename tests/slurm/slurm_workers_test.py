@@ -20,7 +20,9 @@ import signal
 import subprocess
 import sys
 import tempfile
-import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from waiting import wait_for  # noqa: E402  (tests/waiting.py)
 
 # Tiny runs a worker measures for half a minute, so a checkpoint (every second) precedes the TERM.
 JOB = ["--width", "3cm", "--beads", "500", "--reinject", "--blocks", "24", "--block-size", "20",
@@ -31,16 +33,6 @@ RADII = ["0.4cm", "0.45cm", "0.5cm"]
 def skip(reason):
     print(f"slurm test skipped: {reason}")
     sys.exit(77)
-
-
-def wait_for(predicate, timeout, what):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.5)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 def slurm_conf(d):
