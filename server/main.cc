@@ -121,6 +121,18 @@ std::vector<pid_t> start_local_workers(const Options& o, const std::string& addr
   return pids;
 }
 
+// The web view when --http is given (null otherwise); throws when it cannot listen.
+std::unique_ptr<siloflow::server::WebView> start_web_view(const Options& o,
+                                                          siloflow::server::SiloflowState& state) {
+  if (o.http.empty()) return nullptr;
+  siloflow::server::WebViewConfig view;
+  view.listen = o.http, view.tls_cert = o.tls_cert, view.tls_key = o.tls_key;
+  auto web = std::make_unique<siloflow::server::WebView>(state, view);
+  spdlog::info("web view on {}://{}:{}/", o.tls_cert.empty() ? "http" : "https",
+               o.http.substr(0, o.http.rfind(':')), web->port());
+  return web;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -199,19 +211,12 @@ int main(int argc, char** argv) {
   }
   state->set_health_service(server->GetHealthCheckService());
   std::unique_ptr<siloflow::server::WebView> web;
-  if (!o.http.empty()) {
-    siloflow::server::WebViewConfig view;
-    view.listen = o.http, view.tls_cert = o.tls_cert, view.tls_key = o.tls_key;
-    try {
-      web = std::make_unique<siloflow::server::WebView>(*state, view);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "siloflowd: %s\n", e.what());
-      server->Shutdown();
-      return 1;
-    }
-    const std::string web_host = o.http.substr(0, o.http.rfind(':'));
-    spdlog::info("web view on {}://{}:{}/", o.tls_cert.empty() ? "http" : "https", web_host,
-                 web->port());
+  try {
+    web = start_web_view(o, *state);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "siloflowd: %s\n", e.what());
+    server->Shutdown();
+    return 1;
   }
   const std::string host = o.listen.substr(0, o.listen.rfind(':'));
   const std::string address = host + ":" + std::to_string(port);

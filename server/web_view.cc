@@ -163,6 +163,25 @@ std::string read_file(const std::string& path, const char* what) {
   return text.str();
 }
 
+// Hands `work` to `post` (which runs it on some thread with its arguments) and waits for its
+// answer, or its exception, for at most kReadTimeout.
+template <class Post, class Work>
+Json await_answer(Post post, Work work, const char* who) {
+  auto promise = std::make_shared<std::promise<Json>>();
+  auto answer = promise->get_future();
+  post([promise, work = std::move(work)](auto&... args) {
+    try {
+      promise->set_value(work(args...));
+    } catch (...) {
+      promise->set_exception(std::current_exception());
+    }
+  });
+  if (answer.wait_for(kReadTimeout) != std::future_status::ready) {
+    throw HttpError(503, std::string(who) + " did not answer within 10 s; try again");
+  }
+  return answer.get();
+}
+
 }  // namespace
 
 struct WebView::Impl {
@@ -207,25 +226,6 @@ Identity WebView::Impl::require_user(const httplib::Request& req) const {
   auto identity = identify(req);
   if (!identity) throw HttpError(401, "give a user's token (this page asks for one)");
   return *identity;
-}
-
-// Hands `work` to `post` (which runs it on some thread with its arguments) and waits for its
-// answer, or its exception, for at most kReadTimeout.
-template <class Post, class Work>
-Json await_answer(Post post, Work work, const char* who) {
-  auto promise = std::make_shared<std::promise<Json>>();
-  auto answer = promise->get_future();
-  post([promise, work = std::move(work)](auto&... args) {
-    try {
-      promise->set_value(work(args...));
-    } catch (...) {
-      promise->set_exception(std::current_exception());
-    }
-  });
-  if (answer.wait_for(kReadTimeout) != std::future_status::ready) {
-    throw HttpError(503, std::string(who) + " did not answer within 10 s; try again");
-  }
-  return answer.get();
 }
 
 Json WebView::Impl::read(std::function<Json(storage::RunStore&)> work) const {

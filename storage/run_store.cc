@@ -406,19 +406,18 @@ RunStore::SortedPage RunStore::query_sorted(const v1::QueryRunsRequest& q,
   const Selection sel = select(q);
   SortedPage page;
   {
-    Statement count(db_.handle(), "SELECT COUNT(*) FROM runs WHERE ?1 = ?1" + sel.where);
-    count.bind(1, std::int64_t{0});
+    // ?1 is the keyset query's (the selection's own start at ?2): unused here.
+    Statement count(db_.handle(), "SELECT COUNT(*) FROM runs WHERE 1" + sel.where);
     sel.bind(count);
     count.step();
     page.total = count.integer(0);
   }
   // An absent value (a run with no fit) sorts last either way; ties in run_id order.
-  Statement s(db_.handle(), "SELECT " + run_column_list() + " FROM runs WHERE ?1 = ?1" + sel.where +
+  Statement s(db_.handle(), "SELECT " + run_column_list() + " FROM runs WHERE 1" + sel.where +
                                 " ORDER BY " + column + " IS NULL, " + column +
                                 (descending ? " DESC" : " ASC") + ", run_id LIMIT ?" +
                                 std::to_string(sel.next) + " OFFSET ?" +
                                 std::to_string(sel.next + 1));
-  s.bind(1, std::int64_t{0});
   sel.bind(s);
   s.bind(sel.next, std::int64_t{limit}).bind(sel.next + 1, offset);
   while (s.step()) page.runs.push_back(read_row(s));

@@ -41,8 +41,15 @@ async function api(path) {
   return body;
 }
 
+let reloadDue = null;  // one reload for a burst of new jobs (a sweep of 10^4 makes 10^4 events)
+function reloadSoon() {
+  if (!reloadDue) reloadDue = setTimeout(() => { reloadDue = null; route(); }, 1000);
+}
+
 function clearView() {
   onEvent = () => {};
+  clearTimeout(reloadDue);
+  reloadDue = null;
   while (charts.length) charts.pop().destroy();
   main.replaceChildren();
 }
@@ -182,7 +189,7 @@ async function showQueue() {
     if (e.state) {
       const old = jobs.get(id);
       jobs.set(id, { ...(old || {}), ...e.state, parameters: old ? old.parameters : e.state.spec, progress: old ? old.progress : null });
-      if (!old) return route();  // a new job: reload for its resolved parameters and sweep counts
+      if (!old) return reloadSoon();  // a new job: reload for its parameters and sweep counts
       if (!["leased", "running"].includes(stateName(e.state.state))) jobs.get(id).progress = null;
     } else if (e.progress && jobs.has(id)) {
       jobs.get(id).progress = e.progress;

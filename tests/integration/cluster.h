@@ -118,11 +118,17 @@ class Cluster : public ::testing::Test {
     // SILOFLOW_KEEP_TEST_DIRS=1 keeps the logs and the store of each test, to read after it.
     if (!std::getenv("SILOFLOW_KEEP_TEST_DIRS")) fs::remove_all(dir_);
   }
+  // The binary a test runs: this build's, or another build's when the variable names it (the
+  // same tests against an ASan build of the server, worker and CLI: tests/RELIABILITY.md).
+  static std::string binary(const char* variable, const std::string& built) {
+    const char* other = std::getenv(variable);
+    return other && *other ? other : built;
+  }
   void start_server(const std::vector<std::string>& extra = {}) {
     // Each start its own log: the one before a restart is kept as server.log.N.
     const std::string log = (dir_ / "server.log").string();
     if (fs::exists(log)) fs::rename(log, log + "." + std::to_string(++restarts_));
-    std::vector<std::string> args = {SILOFLOWD,
+    std::vector<std::string> args = {binary("SILOFLOWD", SILOFLOWD),
                                      "--listen",
                                      listen_,
                                      "--db",
@@ -147,8 +153,8 @@ class Cluster : public ::testing::Test {
   }
   pid_t start_worker(const std::vector<std::string>& extra = {}) {
     std::vector<std::string> args = {
-        SILOFLOW_WORKER, "--server", address_, "--token-file", (dir_ / "worker.token").string(),
-        "--threads",     "1"};
+        binary("SILOFLOW_WORKER", SILOFLOW_WORKER), "--server",  address_, "--token-file",
+        (dir_ / "worker.token").string(),           "--threads", "1"};
     args.insert(args.end(), extra.begin(), extra.end());
     const pid_t pid = spawn(args, (dir_ / "worker.log").string());
     workers_.push_back(pid);
@@ -156,7 +162,7 @@ class Cluster : public ::testing::Test {
   }
   Outcome cli(const std::string& args, const std::string& token = "tok-ana") {
     return run_shell_command("SILOFLOW_SERVER=" + address_ + " SILOFLOW_TOKEN=" + token + " " +
-                             SILOFLOW_CLI + " " + args);
+                             binary("SILOFLOW_CLI", SILOFLOW_CLI) + " " + args);
   }
   // The first column of the first row of a query on the test's store, as text.
   std::string sql_scalar(const std::string& sql) const {
