@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Installs what the build needs, builds siloflow, and runs every test: the systemd units' check, the
-# release build's unit, physics, integration, fault and Slurm tests, the unit tests again under
-# AddressSanitizer + UndefinedBehaviorSanitizer, the threaded ones under ThreadSanitizer, and a
-# short libFuzzer run.
+# Installs what the build needs, builds siloflow, and runs every test: the systemd units' check,
+# the release build's unit, physics, integration, fault and Slurm tests, the unit tests and the
+# service's integration tests again under AddressSanitizer + UndefinedBehaviorSanitizer, the
+# threaded ones under ThreadSanitizer, and a short libFuzzer run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh --test
@@ -27,6 +27,14 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSILOFLOW_SANITIZE=O
 cmake --build build-asan -j "$jobs" --target unit_tests siloflow
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan -L unit -j "$jobs" --output-on-failure
+# The service's integration tests again, against the sanitized siloflowd and CLI. The worker stays
+# the release build (its engine at -O0 under ASan is far too slow for these runs; the unit tests
+# above run the engine under ASan); the local-workers test is left out, as it starts the workers
+# that sit beside siloflowd.
+cmake --build build-asan -j "$jobs" --target siloflowd
+SILOFLOWD="$PWD/build-asan/server/siloflowd" SILOFLOW_CLI="$PWD/build-asan/client/siloflow" \
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  build/tests/integration_tests --gtest_filter=-Cluster.LocalWorkersRunJobsAndStopWithTheServer
 
 # ThreadSanitizer over the engine's team of threads (1 and 2 threads bitwise the same, checkpoints)
 # and the server's store thread with its scheduler. A report fails the run (exit status 66).
