@@ -33,9 +33,15 @@ void EventHub::publish(const v1::JobEvent& event) {
 
 EventHub::Batch EventHub::wait(std::uint64_t after, std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
-  wake_.wait_for(lock, timeout, [&] { return closed_ || last_ > after; });
   Batch batch;
+  if (after > last_) {
+    batch.missed = true;
+    batch.last = last_;
+    return batch;
+  }
+  wake_.wait_for(lock, timeout, [&] { return closed_ || last_ > after; });
   batch.closed = closed_;
+  batch.last = last_;
   const std::uint64_t first = last_ - ring_.size() + 1;  // the number of ring_.front()
   if (after + 1 < first) {
     batch.missed = true;

@@ -32,8 +32,10 @@ class EventHub {
 
   struct Batch {
     std::vector<std::pair<std::uint64_t, std::string>> events;  // number, JSON
-    bool missed = false;  // events after `after` were dropped from the ring
+    bool missed = false;  // events after `after` were dropped from the ring, or `after` is
+                          // a number of an earlier server's (a browser back after a restart)
     bool closed = false;
+    std::uint64_t last = 0;  // where the stream is now: its next wait's `after`
   };
   // Waits up to `timeout` for events numbered after `after`.
   Batch wait(std::uint64_t after, std::chrono::milliseconds timeout);

@@ -387,8 +387,8 @@ void WebView::Impl::live_stream(const httplib::Request& req, httplib::Response& 
         if (batch.missed) out += "event: missed\ndata: {}\n\n";
         for (const auto& [n, json] : batch.events) {
           out += "id: " + std::to_string(n) + "\ndata: " + json + "\n\n";
-          after = n;
         }
+        after = batch.last;
         if (out.empty()) out = ": idle\n\n";
         return sink.write(out.data(), out.size());
       },

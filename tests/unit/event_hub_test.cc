@@ -48,6 +48,17 @@ TEST(EventHub, AStreamBehindTheRingIsToldItMissedEvents) {
   EXPECT_EQ(batch.events.front().first, 7u);
 }
 
+// A browser that reconnects to a restarted server names an event of the old one.
+TEST(EventHub, ANumberFromAnEarlierServerIsToldItMissedEvents) {
+  EventHub hub;
+  hub.publish(block(1, 0));
+  const auto batch = hub.wait(500, std::chrono::seconds(30));  // at once, not after 30 s
+  EXPECT_TRUE(batch.missed);
+  EXPECT_EQ(batch.last, 1u);
+  hub.publish(block(1, 1));
+  EXPECT_EQ(hub.wait(batch.last, std::chrono::milliseconds(0)).events.size(), 1u);
+}
+
 TEST(EventHub, KeepsARunningJobsBlocksUntilItEnds) {
   EventHub hub;
   hub.publish(state(5, v1::JOB_STATE_RUNNING));
