@@ -12,6 +12,7 @@ RUN bash deploy/install-deps.sh \
 FROM debian:12
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends \
       libgrpc++1.51 libprotobuf32 libsqlite3-0 libspdlog1.10 libfmt9 \
+      libcpp-httplib0.11 libjs-chart.js \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/server/siloflowd /src/build/worker/siloflow-worker \
      /src/build/client/siloflow /usr/local/bin/
@@ -19,6 +20,7 @@ COPY --from=build /src/build/server/siloflowd /src/build/worker/siloflow-worker 
 # tokens file every user may read.
 VOLUME /var/lib/siloflow
 EXPOSE 7421
+# The web view is off unless asked for: add --http 0.0.0.0:7422 to the arguments and -p 7422:7422.
 # Inside the container siloflowd listens on every address, which needs TLS or --insecure. The
 # default is plain text for a trusted network; for TLS run the image with the arguments
 # --tls-cert /var/lib/siloflow/server.crt --tls-key /var/lib/siloflow/server.key (files in the
