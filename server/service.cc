@@ -587,9 +587,9 @@ grpc::ServerWriteReactor<v1::JobEvent>* ClientService::Watch(grpc::CallbackServe
   const auto id = parse_id(req->job_id());
   auto* w = new WatchReactor(s_, id.value_or(0));
   if (!auth.identity || !id) {
-    w->fail(auth.identity
-                ? invalid("job_id must be a job number, got '" + wire::quoted_prefix(req->job_id()) + "'")
-                : auth.status);
+    w->fail(auth.identity ? invalid("job_id must be a job number, got '" +
+                                    wire::quoted_prefix(req->job_id()) + "'")
+                          : auth.status);
     return w;
   }
   s_.executor().post([this, w, id] {

@@ -489,8 +489,8 @@ TEST_F(Cluster, RefusesForgedUploadsAndOversizedFields) {
 TEST_F(Cluster, RefusesPlainTextOnAnAddressOtherHostsReach) {
   const std::string log = (dir_ / "public.log").string();
   const pid_t pid =
-      spawn({binary("SILOFLOWD", SILOFLOWD), "--listen", "0.0.0.0:0", "--db", (dir_ / "other.sqlite").string(),
-             "--tokens", (dir_ / "tokens.txt").string()},
+      spawn({binary("SILOFLOWD", SILOFLOWD), "--listen", "0.0.0.0:0", "--db",
+             (dir_ / "other.sqlite").string(), "--tokens", (dir_ / "tokens.txt").string()},
             log);
   EXPECT_EQ(wait_exit(pid, 10s), 2);
   const std::string text = file_text(log);
