@@ -13,12 +13,12 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "proto/message_limits.h"
+#include "server/file_contents.h"
 #include "server/service.h"
 #include "server/web_view.h"
 
@@ -80,12 +80,6 @@ void check_transport(const Options& o, const char* flag, const std::string& list
       "listening on {} WITHOUT TLS (--insecure): tokens and results cross the network "
       "in plain text",
       listen);
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 // Local workers are ordinary siloflow-worker processes: beside this binary once installed, in the
@@ -195,7 +189,9 @@ int main(int argc, char** argv) {
   std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
   if (!o.tls_cert.empty() || !o.tls_key.empty()) {
     grpc::SslServerCredentialsOptions ssl;
-    ssl.pem_key_cert_pairs.push_back({read_file(o.tls_key), read_file(o.tls_cert)});
+    ssl.pem_key_cert_pairs.push_back(
+        {siloflow::server::file_contents(o.tls_key, "the TLS key"),
+         siloflow::server::file_contents(o.tls_cert, "the TLS certificate")});
     credentials = grpc::SslServerCredentials(ssl);
   }
   int port = 0;

@@ -16,14 +16,6 @@
 namespace siloflow::server {
 namespace {
 
-std::optional<std::int64_t> parse_id(const std::string& text) {
-  if (text.empty() || text.size() > 18) return std::nullopt;
-  for (char c : text) {
-    if (c < '0' || c > '9') return std::nullopt;
-  }
-  return std::stoll(text);
-}
-
 std::string random_id() {
   static thread_local std::mt19937_64 gen{std::random_device{}()};
   char buf[17];
@@ -584,7 +576,7 @@ grpc::ServerUnaryReactor* ClientService::SubmitSweep(grpc::CallbackServerContext
 grpc::ServerWriteReactor<v1::JobEvent>* ClientService::Watch(grpc::CallbackServerContext* ctx,
                                                              const v1::JobRef* req) {
   const AuthResult auth = authorize(s_.tokens(), ctx, false);
-  const auto id = parse_id(req->job_id());
+  const auto id = wire::parse_id(req->job_id());
   auto* w = new WatchReactor(s_, id.value_or(0));
   if (!auth.identity || !id) {
     w->fail(auth.identity ? invalid("job_id must be a job number, got '" +
@@ -628,7 +620,7 @@ grpc::ServerUnaryReactor* ClientService::Get(grpc::CallbackServerContext* ctx,
                                              const v1::JobRef* req, v1::Job* resp) {
   SILOFLOW_ACCEPT(false, req);
   (void)who;
-  const auto id = parse_id(req->job_id());
+  const auto id = wire::parse_id(req->job_id());
   if (!id) {
     reactor->Finish(
         invalid("job_id must be a job number, got '" + wire::quoted_prefix(req->job_id()) + "'"));
@@ -655,7 +647,7 @@ grpc::ServerUnaryReactor* ClientService::List(grpc::CallbackServerContext* ctx,
     if (req->has_owner()) f.owner = req->owner();
     if (req->mine()) f.owner = who.user;
     if (!req->sweep_id().empty()) f.sweep_id = req->sweep_id();
-    f.after_id = parse_id(req->page_token()).value_or(0);
+    f.after_id = wire::parse_id(req->page_token()).value_or(0);
     f.limit = req->page_size() > 0 ? std::min(req->page_size(), 1000) : 100;
     const auto jobs = s_.queue().list(f);
     for (const auto& j : jobs) *resp->add_jobs() = s_.to_proto(j);
@@ -670,7 +662,7 @@ grpc::ServerUnaryReactor* ClientService::List(grpc::CallbackServerContext* ctx,
 grpc::ServerUnaryReactor* ClientService::Cancel(grpc::CallbackServerContext* ctx,
                                                 const v1::JobRef* req, v1::Job* resp) {
   SILOFLOW_ACCEPT(false, req);
-  const auto id = parse_id(req->job_id());
+  const auto id = wire::parse_id(req->job_id());
   if (!id) {
     reactor->Finish(
         invalid("job_id must be a job number, got '" + wire::quoted_prefix(req->job_id()) + "'"));

@@ -5,7 +5,6 @@
 
 #include <atomic>
 #include <charconv>
-#include <fstream>
 #include <future>
 #include <sstream>
 #include <thread>
@@ -15,6 +14,7 @@
 #include "client/query_commands.h"
 #include "client/units.h"
 #include "server/event_hub.h"
+#include "server/file_contents.h"
 #include "server/web_assets.h"
 #include "storage/job_queue.h"
 #include "storage/job_state.h"
@@ -111,14 +111,12 @@ v1::QueryRunsRequest selection(const httplib::Request& req) {
   return o.resolve();
 }
 
+// The job or run number in the path, read as the gRPC API reads one.
 std::int64_t path_id(const httplib::Request& req) {
-  std::int64_t id = 0;
   const std::string text = req.matches[1];
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
-  if (ec != std::errc() || end != text.data() + text.size()) {
-    throw HttpError(404, "no such id: '" + wire::quoted_prefix(text) + "'");
-  }
-  return id;
+  const auto id = wire::parse_id(text);
+  if (!id) throw HttpError(404, "no such id: '" + wire::quoted_prefix(text) + "'");
+  return *id;
 }
 
 // A job as the page shows it: the Job message, and its spec with every default resolved (what
@@ -153,14 +151,6 @@ void answer_failure(httplib::Response& res, std::exception_ptr failure) {
     message = std::string("the server failed: ") + e.what();
   }
   send_json(res, {{"error", message}}, status);
-}
-
-std::string read_file(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(std::string("--http: cannot read ") + what + " " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 // Hands `work` to `post` (which runs it on some thread with its arguments) and waits for its
@@ -441,7 +431,7 @@ void WebView::Impl::routes() {
 WebView::WebView(SiloflowState& state, WebViewConfig config)
     : impl_(std::make_unique<Impl>(state, std::move(config))) {
   auto& c = impl_->config;
-  impl_->chart_js = read_file(c.chart_js, "Chart.js (Debian's libjs-chart.js)");
+  impl_->chart_js = file_contents(c.chart_js, "the web view's Chart.js (Debian's libjs-chart.js)");
   if (c.tls_cert.empty() != c.tls_key.empty()) {
     throw std::runtime_error("--http over TLS needs both --tls-cert and --tls-key");
   }

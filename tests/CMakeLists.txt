@@ -92,28 +92,30 @@ if(NOT SILOFLOW_SANITIZE)
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 endif()
 
-add_test(NAME python_client
-  COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/python_client_test.py)
-set_tests_properties(python_client PROPERTIES LABELS integration TIMEOUT 300
-  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SILOFLOWD=$<TARGET_FILE:siloflowd>;SILOFLOW_WORKER=$<TARGET_FILE:siloflow-worker>")
+# A Python test of real processes: `env` names the programs it runs (and where its output goes);
+# exit status 77 means it cannot run on this machine, and it says why.
+function(siloflow_python_test name script label timeout env)
+  add_test(NAME ${name} COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script})
+  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout}
+    SKIP_RETURN_CODE 77 ENVIRONMENT "${env}")
+endfunction()
+set(siloflowd "SILOFLOWD=$<TARGET_FILE:siloflowd>")
+set(worker "SILOFLOW_WORKER=$<TARGET_FILE:siloflow-worker>")
+set(cli "SILOFLOW_CLI=$<TARGET_FILE:siloflow>")
+
+siloflow_python_test(python_client integration/python_client_test.py integration 300
+  "PYTHONPATH=${CMAKE_BINARY_DIR}/python;${siloflowd};${worker}")
 
 # Snapshots read back by ASE, an independent reader of LAMMPS dumps (77: ASE not installed).
-add_test(NAME snapshots_read_by_ase
-  COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/snapshot_ase_test.py)
-set_tests_properties(snapshots_read_by_ase PROPERTIES LABELS integration TIMEOUT 300
-  SKIP_RETURN_CODE 77 ENVIRONMENT "SILOFLOW_CLI=$<TARGET_FILE:siloflow>")
+siloflow_python_test(snapshots_read_by_ase integration/snapshot_ase_test.py integration 300
+  "${cli}")
 
 # The web view in headless Chromium (Debian's chromium, chromium-driver and python3-selenium,
 # installed by deploy/install-deps.sh --test); screenshots of each page land in the build tree.
-add_test(NAME web_view_in_a_browser
-  COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/web_view_test.py)
-set_tests_properties(web_view_in_a_browser PROPERTIES LABELS integration TIMEOUT 400
-  ENVIRONMENT "SILOFLOWD=$<TARGET_FILE:siloflowd>;SILOFLOW_CLI=$<TARGET_FILE:siloflow>;SILOFLOW_SCREENSHOTS=${CMAKE_BINARY_DIR}/web_view_screenshots")
+siloflow_python_test(web_view_in_a_browser integration/web_view_test.py integration 400
+  "${siloflowd};${cli};SILOFLOW_SCREENSHOTS=${CMAKE_BINARY_DIR}/web_view_screenshots")
 
 # deploy/slurm/siloflow-workers.sbatch on a real single-node Slurm started by the test in a
 # network namespace of its own (root, slurm-wlm and munge; 77: cannot run here, with the reason).
-add_test(NAME slurm_workers_resume_a_stopped_job
-  COMMAND ${SILOFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_workers_test.py)
-set_tests_properties(slurm_workers_resume_a_stopped_job PROPERTIES LABELS slurm TIMEOUT 900
-  SKIP_RETURN_CODE 77
-  ENVIRONMENT "SILOFLOWD=$<TARGET_FILE:siloflowd>;SILOFLOW_WORKER=$<TARGET_FILE:siloflow-worker>;SILOFLOW_CLI=$<TARGET_FILE:siloflow>;SILOFLOW_SBATCH=${PROJECT_SOURCE_DIR}/deploy/slurm/siloflow-workers.sbatch")
+siloflow_python_test(slurm_workers_resume_a_stopped_job slurm/slurm_workers_test.py slurm 900
+  "${siloflowd};${worker};${cli};SILOFLOW_SBATCH=${PROJECT_SOURCE_DIR}/deploy/slurm/siloflow-workers.sbatch")

@@ -58,6 +58,14 @@ std::optional<std::string> oversized_field(const google::protobuf::Message& mess
   return check(message, limits, "");
 }
 
+std::optional<std::int64_t> parse_id(const std::string& text) {
+  if (text.empty() || text.size() > 18) return std::nullopt;
+  for (char c : text) {
+    if (c < '0' || c > '9') return std::nullopt;
+  }
+  return std::stoll(text);
+}
+
 std::string quoted_prefix(const std::string& text) {
   constexpr std::size_t kShown = 40;
   return text.size() <= kShown

@@ -6,6 +6,7 @@
 #include <google/protobuf/message.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -26,6 +27,10 @@ inline constexpr FieldLimits kUploadLimits = {16384, 1 << 30};
 // in "base.label" or "executing[3].lease_id"); nullopt when every field is within its limits.
 std::optional<std::string> oversized_field(const google::protobuf::Message& message,
                                            const FieldLimits& limits);
+
+// A job or run id as a client writes it: 1 to 18 decimal digits (so it fits an int64), else
+// nullopt.
+std::optional<std::int64_t> parse_id(const std::string& text);
 
 // At most the first 40 bytes of a client's string, for a message or a log: input is never echoed
 // unbounded.

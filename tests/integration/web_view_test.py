@@ -232,6 +232,30 @@ class WebViewTest(unittest.TestCase):
         self.assertEqual(self.server.wait(timeout=15), 0)
 
 
+class WebViewRefusalsTest(unittest.TestCase):
+    """A --http siloflowd cannot serve is refused at start, with the reason, before it serves."""
+
+    def start(self, http):
+        d = tempfile.mkdtemp(prefix="siloflow_web_bad_")
+        self.addCleanup(shutil.rmtree, d, True)
+        with open(f"{d}/tokens.txt", "w") as f:
+            f.write("tok-ana ana user\n")
+        os.chmod(f"{d}/tokens.txt", 0o600)
+        return subprocess.run([os.environ["SILOFLOWD"], "--listen", "127.0.0.1:0", "--http", http,
+                               "--db", f"{d}/runs.sqlite", "--tokens", f"{d}/tokens.txt"],
+                              capture_output=True, text=True, timeout=30)
+
+    def test_an_address_that_is_not_host_port(self):
+        r = self.start("127.0.0.1:notaport")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("--http: '127.0.0.1:notaport' is not HOST:PORT", r.stderr)
+
+    def test_plain_text_on_an_address_other_hosts_reach(self):
+        r = self.start("0.0.0.0:0")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("--http 0.0.0.0:0 is reachable from other hosts", r.stderr)
+
+
 class WebViewTlsTest(unittest.TestCase):
     """With --tls-cert the view is HTTPS only, and its cookie is Secure."""
 
