@@ -66,6 +66,11 @@ void RunOptions::add_to(CLI::App& c) {
        in_range("Settled when the kinetic energy per bead falls below this, in erg (default 1e-7)",
                 "settle_energy_per_bead_erg"))
       ->group("Protocol");
+  c.add_option("--settle-speed", settle_speed,
+               in_range("Settled only once the fastest bead is slower than this too, in cm/s "
+                        "(default: not checked)",
+                        "settle_max_bead_speed_cm_s"))
+      ->group("Protocol");
   c.add_option("--settle-time", settle_time,
                in_range("Longest settling time (default 1s)", "settle_max_time_s"))
       ->group("Protocol");
@@ -136,6 +141,7 @@ const std::map<std::string, std::string>& option_of_field() {
       {"bead_count", "--beads"},
       {"fill_height_cm", "--fill-height"},
       {"settle_energy_per_bead_erg", "--settle-energy"},
+      {"settle_max_bead_speed_cm_s", "--settle-speed"},
       {"settle_max_time_s", "--settle-time"},
       {"max_discharge_time_s", "--max-time"},
       {"clog_time_s", "--clog-time"},
@@ -197,6 +203,13 @@ protocol::DischargeSpec RunOptions::resolve() const {
     }
   }
   num(settle_energy, "--settle-energy", spec.settle.kinetic_energy_per_bead_erg);
+  num(settle_speed, "--settle-speed", spec.settle.max_bead_speed_cm_s);
+  if (!settle_speed.empty() && !(spec.settle.max_bead_speed_cm_s > 0.0)) {
+    throw UsageError(
+        "--settle-speed: settle_max_bead_speed_cm_s must be positive (leave it out not to check "
+        "the fastest bead), got " +
+        settle_speed);
+  }
   if (!settle_time.empty()) spec.settle.max_time_s = parse_time_s(settle_time, "--settle-time");
   if (!max_time.empty()) spec.limits.max_time_s = parse_time_s(max_time, "--max-time");
   if (!clog_time.empty()) spec.limits.clog_time_s = parse_time_s(clog_time, "--clog-time");

@@ -15,8 +15,8 @@ struct RunOptions {
   // Text as given; empty means the default.
   std::string width, radius, beta, gap, wall_friction, friction, diameter, density, stiffness,
       restitution, stiffness_ratio, damping_ratio, fill_height, dt, skin, removal_depth,
-      max_overlap, settle_energy, settle_time, max_time, clog_time, frame_interval, snapshot_every,
-      snapshot_dir;
+      max_overlap, settle_energy, settle_speed, settle_time, max_time, clog_time, frame_interval,
+      snapshot_every, snapshot_dir;
   int profile_bins = 20;
   std::int64_t beads = 120000;
   std::uint64_t seed = 1;

@@ -50,6 +50,7 @@ add_executable(physics_tests
   physics/packing_test.cc
   physics/discharge_test.cc
   physics/resume_test.cc
+  physics/settling_test.cc
 )
 target_link_libraries(physics_tests PRIVATE siloflow_protocol GTest::gtest_main)
 siloflow_warnings(physics_tests)

@@ -109,6 +109,7 @@ v1::RunReport to_run_report(const protocol::DischargeSpec& spec,
   settling->set_ended_by(protocol::to_string(r.settle_end));
   settling->set_time_s(r.settle_time_s);
   settling->set_kinetic_energy_per_bead_erg(r.settle_kinetic_energy_per_bead_erg);
+  settling->set_max_bead_speed_cm_s(r.settle_max_bead_speed_cm_s);
   auto* discharge = out.mutable_discharge();
   discharge->set_ended_by(protocol::to_string(r.end));
   discharge->set_time_s(r.discharge_time_s);

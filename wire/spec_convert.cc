@@ -32,6 +32,7 @@ protocol::DischargeSpec to_discharge_spec(const v1::JobSpec& j) {
   SILOFLOW_TAKE(removal_depth_over_d, n.removal_depth_over_d);
   SILOFLOW_TAKE(settle_energy_per_bead_erg, s.settle.kinetic_energy_per_bead_erg);
   SILOFLOW_TAKE(settle_max_time_s, s.settle.max_time_s);
+  SILOFLOW_TAKE(settle_max_bead_speed_cm_s, s.settle.max_bead_speed_cm_s);
   SILOFLOW_TAKE(max_discharge_time_s, s.limits.max_time_s);
   SILOFLOW_TAKE(clog_time_s, s.limits.clog_time_s);
   SILOFLOW_TAKE(beads_per_block, s.flow.beads_per_block);
@@ -53,6 +54,8 @@ std::vector<dem::ParameterError> validate(const v1::JobSpec& j) {
   positive_if_given(j.has_time_step_s(), "time_step_s", j.time_step_s(), "s (unset: t_c/50)");
   positive_if_given(j.has_fill_height_cm(), "fill_height_cm", j.fill_height_cm(),
                     "cm (unset: fill by bead_count)");
+  positive_if_given(j.has_settle_max_bead_speed_cm_s(), "settle_max_bead_speed_cm_s",
+                    j.settle_max_bead_speed_cm_s(), "cm/s (unset: not checked)");
   if (j.has_threads() && (j.threads() < 1 || j.threads() > 256)) {
     errors.push_back({"threads", "[1, 256]", double(j.threads())});
   }
@@ -91,6 +94,10 @@ v1::JobSpec to_job_spec(const protocol::DischargeSpec& s, int threads) {
   j.set_removal_depth_over_d(n.removal_depth_over_d);
   j.set_settle_energy_per_bead_erg(s.settle.kinetic_energy_per_bead_erg);
   j.set_settle_max_time_s(s.settle.max_time_s);
+  // Unset when not checked, like dt when derived: a run without it keeps the key it always had.
+  if (s.settle.max_bead_speed_cm_s > 0.0) {
+    j.set_settle_max_bead_speed_cm_s(s.settle.max_bead_speed_cm_s);
+  }
   j.set_max_discharge_time_s(s.limits.max_time_s);
   j.set_clog_time_s(s.limits.clog_time_s);
   j.set_beads_per_block(s.flow.beads_per_block);

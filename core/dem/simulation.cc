@@ -712,6 +712,15 @@ double Simulation::kinetic_energy_erg() const {
   return e;
 }
 
+double Simulation::max_bead_speed_cm_s() const {
+  const Impl& s = *impl_;
+  double v2 = 0.0;
+  for (std::size_t i = 0; i < s.n; ++i) {
+    v2 = std::max(v2, s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]);
+  }
+  return std::sqrt(v2);
+}
+
 double Simulation::max_overlap_over_d() const {
   return impl_->last_max_overlap / impl_->c.diameter_cm;
 }

@@ -55,7 +55,8 @@ class Simulation {
   std::vector<ExitCrossing> take_crossings();
 
   double kinetic_energy_erg() const;
-  double max_overlap_over_d() const;  // largest overlap seen in the last advance()
+  double max_bead_speed_cm_s() const;  // the fastest bead's translational speed
+  double max_overlap_over_d() const;   // largest overlap seen in the last advance()
   std::int64_t neighbour_rebuilds() const;
   std::size_t neighbour_pairs() const;    // pairs in the current half list
   std::int64_t beads_removed() const;     // fell below the removal depth and left

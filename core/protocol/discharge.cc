@@ -100,6 +100,7 @@ struct ProtocolState {
   SettleEnd settle_end = SettleEnd::kTimeLimit;
   double settle_time_s = 0.0;
   double settle_kinetic_energy_per_bead_erg = 0.0;
+  double settle_max_bead_speed_cm_s = 0.0;
   double t_open_s = 0.0;
   std::int64_t open_step = 0;
   double last_crossing_s = 0.0;
@@ -109,23 +110,19 @@ struct ProtocolState {
 };
 
 constexpr std::uint32_t kCheckpointMagic = 0x53464443;  // "SFDC"
-constexpr std::uint32_t kCheckpointVersion = 2;
+constexpr std::uint32_t kCheckpointVersion = 3;
 
 // The protocol settings a checkpoint's probes and counters were made under (the engine checks its
 // own configuration).
 std::vector<double> protocol_signature(const DischargeSpec& spec) {
-  return {double(spec.fill.bead_count),
-          spec.fill.fill_height_cm,
-          double(spec.simulation.seed),
-          spec.settle.kinetic_energy_per_bead_erg,
-          spec.settle.max_time_s,
-          spec.settle.check_interval_s,
-          double(spec.flow.beads_per_block),
-          double(spec.flow.skip_blocks),
-          double(spec.flow.blocks),
-          double(spec.profiles.velocity_bins),
-          double(spec.profiles.occupancy_bins),
-          spec.profiles.frame_interval_s};
+  return {double(spec.fill.bead_count), spec.fill.fill_height_cm, double(spec.simulation.seed),
+          // settling
+          spec.settle.kinetic_energy_per_bead_erg, spec.settle.max_bead_speed_cm_s,
+          spec.settle.max_time_s, spec.settle.check_interval_s,
+          // the probes
+          double(spec.flow.beads_per_block), double(spec.flow.skip_blocks),
+          double(spec.flow.blocks), double(spec.profiles.velocity_bins),
+          double(spec.profiles.occupancy_bins), spec.profiles.frame_interval_s};
 }
 
 std::string save_run(const DischargeSpec& spec, const ProtocolState& st,
@@ -140,6 +137,7 @@ std::string save_run(const DischargeSpec& spec, const ProtocolState& st,
   out.put(st.settle_end);
   out.put(st.settle_time_s);
   out.put(st.settle_kinetic_energy_per_bead_erg);
+  out.put(st.settle_max_bead_speed_cm_s);
   out.put(st.t_open_s);
   out.put(st.open_step);
   out.put(st.last_crossing_s);
@@ -171,6 +169,7 @@ void restore_run(std::string_view bytes, const DischargeSpec& spec, ProtocolStat
   }
   st.settle_time_s = in.get<double>();
   st.settle_kinetic_energy_per_bead_erg = in.get<double>();
+  st.settle_max_bead_speed_cm_s = in.get<double>();
   st.t_open_s = in.get<double>();
   st.open_step = in.get<std::int64_t>();
   st.last_crossing_s = in.get<double>();
@@ -239,6 +238,7 @@ class Discharge {
     result_.settle_end = st_.settle_end;
     result_.settle_time_s = st_.settle_time_s;
     result_.settle_kinetic_energy_per_bead_erg = st_.settle_kinetic_energy_per_bead_erg;
+    result_.settle_max_bead_speed_cm_s = st_.settle_max_bead_speed_cm_s;
     Snapshots snapshots(spec_, sim_, st_.open_step, st_.snapshots_written);
     std::optional<DischargeEnd> end;
     while (!end) {
@@ -277,27 +277,38 @@ class Discharge {
            static_cast<double>(std::max<std::size_t>(1, sim_.bead_count()));
   }
 
-  // Step 3: the orifice closed, until the kinetic energy per bead falls below the threshold
-  // (checked every check_interval_s) or the settling time runs out. False when cancelled.
+  // Whether the bed is at rest by the spec's criteria: the mean kinetic energy per bead, and the
+  // fastest bead when a speed is given.
+  bool at_rest(double ke, double max_speed) const {
+    const auto& c = spec_.settle;
+    return ke < c.kinetic_energy_per_bead_erg &&
+           (c.max_bead_speed_cm_s == 0.0 || max_speed < c.max_bead_speed_cm_s);
+  }
+
+  // Step 3: the orifice closed, until the bed is at rest (checked every check_interval_s) or the
+  // settling time runs out. False when cancelled.
   bool settle() {
     const std::int64_t check_steps =
         std::max<std::int64_t>(1, std::llround(spec_.settle.check_interval_s / dt_));
     const std::int64_t max_settle_steps = std::llround(spec_.settle.max_time_s / dt_);
     double ke = kinetic_energy_per_bead_erg();
+    double max_speed = sim_.max_bead_speed_cm_s();
     while (sim_.step_count() < max_settle_steps) {
       offer_checkpoint();
       if (obs_.cancel_requested()) return false;
       sim_.advance(std::min(check_steps, max_settle_steps - sim_.step_count()));
       ke = kinetic_energy_per_bead_erg();
+      max_speed = sim_.max_bead_speed_cm_s();
       obs_.on_progress({Phase::kSettling, sim_.time_s(), spec_.settle.max_time_s, st_.beads_initial,
                         ke, 0, spec_.flow.blocks, 0.0, sim_.step_count()});
-      if (ke < spec_.settle.kinetic_energy_per_bead_erg) {
+      if (at_rest(ke, max_speed)) {
         st_.settle_end = SettleEnd::kEnergyThreshold;
         break;
       }
     }
     st_.settle_time_s = sim_.time_s();
     st_.settle_kinetic_energy_per_bead_erg = ke;
+    st_.settle_max_bead_speed_cm_s = max_speed;
     return true;
   }
 

@@ -67,6 +67,7 @@ struct DischargeResult {
   SettleEnd settle_end;
   double settle_time_s;
   double settle_kinetic_energy_per_bead_erg;
+  double settle_max_bead_speed_cm_s;  // at the end of settling
   DischargeEnd end;
   double discharge_time_s;    // simulated time from the opening to the end
   double clog_time_s = -1.0;  // time of the last crossing before the clog, when clogged

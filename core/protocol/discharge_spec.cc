@@ -56,6 +56,11 @@ std::vector<dem::ParameterError> validate(const DischargeSpec& spec) {
   }
   require_positive(errors, "settle_energy_per_bead_erg", spec.settle.kinetic_energy_per_bead_erg,
                    "erg");
+  if (!(spec.settle.max_bead_speed_cm_s >= 0.0) ||
+      !std::isfinite(spec.settle.max_bead_speed_cm_s)) {
+    errors.push_back({"settle_max_bead_speed_cm_s", "[0, inf) cm/s (0: not checked)",
+                      spec.settle.max_bead_speed_cm_s});
+  }
   if (!(spec.settle.max_time_s >= 0.0) || !std::isfinite(spec.settle.max_time_s)) {
     errors.push_back({"settle_max_time_s", "[0, inf) s", spec.settle.max_time_s});
   }

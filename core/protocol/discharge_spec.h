@@ -14,9 +14,13 @@
 namespace siloflow::protocol {
 
 // Step 3 of the protocol: settle with the orifice closed until the kinetic energy per bead falls
-// below a threshold, or a maximum time passes; whichever happened is recorded.
+// below a threshold (and, when a speed is given, the fastest bead is slower than it), or a maximum
+// time passes; whichever happened is recorded.
 struct SettleCriteria {
   double kinetic_energy_per_bead_erg = 1e-7;
+  // 0: not checked. The mean alone lets one rattler in a cage of a large bed stay fast; this
+  // bounds every bead, whatever the bed's size (docs/model.md, step 3).
+  double max_bead_speed_cm_s = 0.0;
   double max_time_s = 1.0;
   double check_interval_s = 0.005;
 };

@@ -46,6 +46,8 @@ const std::vector<ParameterLimit>& parameter_limits() {
     // The protocol. A settling threshold below 1e-15 erg (a 4 mg bead at 10 nm/s) is never met.
     {"settle_energy_per_bead_erg", 1e-15, 1.0, false, false, "erg", [](const S& s) { return s.settle.kinetic_energy_per_bead_erg; }},
     {"settle_max_time_s", 0.0, 100.0, false, false, "s", [](const S& s) { return s.settle.max_time_s; }},
+    // As slow as the energy's floor; a bead at 10 m/s is flying, not settling.
+    {"settle_max_bead_speed_cm_s", 1e-6, 1000.0, false, false, "cm/s", [](const S& s) { return s.settle.max_bead_speed_cm_s; }, true},
     {"max_discharge_time_s", 0.0, 1000.0, true, false, "s", [](const S& s) { return s.limits.max_time_s; }},
     {"clog_time_s", 0.0, 100.0, true, false, "s", [](const S& s) { return s.limits.clog_time_s; }},
     // The probes.

@@ -20,8 +20,9 @@ struct ParameterLimit {
   bool lo_open, hi_open;
   const char* unit;
   double (*value)(const DischargeSpec&);
-  bool zero_means_default = false;  // 0 is allowed and means "derive it" (dt, fill height)
-  const char* why = "";             // said with a refusal, when the range needs a reason
+  // 0 is allowed and means the default: dt derived, a fill by count, no speed check.
+  bool zero_means_default = false;
+  const char* why = "";  // said with a refusal, when the range needs a reason
 };
 
 const std::vector<ParameterLimit>& parameter_limits();

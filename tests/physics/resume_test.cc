@@ -50,6 +50,7 @@ void expect_same_result(const protocol::DischargeResult& a, const protocol::Disc
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_EQ(a.crossings, b.crossings);
   EXPECT_EQ(a.settle_time_s, b.settle_time_s);
+  EXPECT_EQ(a.settle_max_bead_speed_cm_s, b.settle_max_bead_speed_cm_s);
   EXPECT_EQ(a.profiles.frames, b.profiles.frames);
   EXPECT_EQ(a.profiles.occupancy_phi, b.profiles.occupancy_phi);
   EXPECT_EQ(a.profiles.vz_cm_s, b.profiles.vz_cm_s);

@@ -95,6 +95,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"--settle-energy 5e-324",
                  "siloflow run: --settle-energy: settle_energy_per_bead_erg must be in [1e-15, 1] "
                  "erg, got 4.94066e-324"},
+        BadInput{"--settle-speed 0",
+                 "siloflow run: --settle-speed: settle_max_bead_speed_cm_s must be positive "
+                 "(leave it out not to check the fastest bead), got 0"},
+        BadInput{"--settle-speed 5000",
+                 "siloflow run: --settle-speed: settle_max_bead_speed_cm_s must be in [1e-06, "
+                 "1000] cm/s, got 5000"},
         BadInput{"--settle-time 1e300s",
                  "siloflow run: --settle-time: settle_max_time_s must be in [0, 100] s, got "
                  "1e+300"},
