@@ -30,17 +30,8 @@ std::string number(double v, const char* format = "%.4g") {
   return out;
 }
 
-const v1::RunResult* find(const std::vector<v1::RunResult>& runs, double beta, double radius,
-                          double gap, double mu) {
-  for (const auto& r : runs) {
-    const auto& s = r.summary();
-    if (same_parameter(s.hopper_angle_deg(), beta) &&
-        same_parameter(s.orifice_radius_cm(), radius) && same_parameter(s.gap_over_d(), gap) &&
-        same_parameter(s.plate_friction(), mu)) {
-      return &r;
-    }
-  }
-  return nullptr;
+SweepPoint axes_of(const v1::RunSummary& s) {
+  return {s.hopper_angle_deg(), s.orifice_radius_cm(), s.gap_over_d(), s.plate_friction()};
 }
 
 std::optional<Measure> flow_rate(const v1::RunResult* r) {
@@ -54,6 +45,33 @@ std::optional<Measure> flow_rate(const v1::RunResult* r) {
 
 Measure difference(const Measure& a, const Measure& b) {
   return {a.value - b.value, std::hypot(a.error, b.error)};
+}
+
+// Q at a point of a sweep over its runs, one per seed: the mean of their means (each measured
+// over the same number of blocks) with its standard error √(Σ sem²)/k.
+struct PooledRate {
+  Measure q;
+  int seeds;
+};
+
+std::optional<PooledRate> flow_rate_at(const std::vector<v1::RunResult>& runs,
+                                       const SweepPoint& at) {
+  double sum = 0, variance = 0;
+  int k = 0;
+  for (const auto& r : runs) {
+    const auto q = flow_rate(&r);
+    if (!q || !same_point(axes_of(r.summary()), at)) continue;
+    sum += q->value, variance += q->error * q->error, ++k;
+  }
+  if (k == 0) return std::nullopt;
+  return PooledRate{{sum / k, std::sqrt(variance) / k}, k};
+}
+
+// a − b, and how many seeds went into it when more than one.
+std::string difference_text(const PooledRate& a, const PooledRate& b) {
+  const int seeds = std::max(a.seeds, b.seeds);
+  return text(difference(a.q, b.q), "%+.0f") +
+         (seeds > 1 ? " (" + std::to_string(seeds) + " seeds)" : "");
 }
 
 // A difference or a slope whose sign is the claim: resolved when it is more than 2σ from zero.
@@ -143,31 +161,55 @@ ClaimResult exponent(const ValidationData& d) {
   if (!std::isfinite(n.error))
     return {"n = " + number(n.value) + " (2 points: no error)", Verdict::not_resolved};
   const Verdict v = std::abs(n.value - 1.5) <= 0.2 ? Verdict::pass : Verdict::fail;
-  return {"n = " + text(n, "%.3f") + " over " + std::to_string(r.size()) + " radii", v};
+  return {"n = " + text(n, "%.3f") + " over " + std::to_string(r.size()) + " runs", v};
 }
 
-// Q(β) against Q(0°) at every radius both have.
+// The distinct values of one axis over a study's runs, in order.
+std::vector<double> axis(const std::vector<v1::RunResult>& runs, double SweepPoint::*of) {
+  std::vector<double> out;
+  for (const auto& r : runs) {
+    const double v = axes_of(r.summary()).*of;
+    if (std::none_of(out.begin(), out.end(), [&](double o) { return same_parameter(o, v); }))
+      out.push_back(v);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Q(β) against Q(0°) at every radius of the flat silo's runs.
 ClaimResult against_flat(const ValidationData& d, double beta, int expected_sign) {
   const auto& runs = d.study("fig2b");
-  std::string value;
+  ClaimResult out{"", Verdict::not_run};
   std::vector<Verdict> parts;
-  for (const auto& run : runs) {
-    const auto& s = run.summary();
-    if (!same_parameter(s.hopper_angle_deg(), 0)) continue;
-    const auto flat = flow_rate(&run);
-    const auto other =
-        flow_rate(find(runs, beta, s.orifice_radius_cm(), s.gap_over_d(), s.plate_friction()));
+  std::vector<SweepPoint> flat_points;  // once each, whatever the seeds
+  for (const auto& r : runs) {
+    const SweepPoint p = axes_of(r.summary());
+    if (same_parameter(p.beta_deg, 0) &&
+        std::none_of(flat_points.begin(), flat_points.end(),
+                     [&](const SweepPoint& q) { return same_point(p, q); })) {
+      flat_points.push_back(p);
+    }
+  }
+  std::sort(flat_points.begin(), flat_points.end(),
+            [](const SweepPoint& a, const SweepPoint& b) { return a.radius_cm < b.radius_cm; });
+  for (const SweepPoint& flat_at : flat_points) {
+    SweepPoint other_at = flat_at;
+    other_at.beta_deg = beta;
+    const auto flat = flow_rate_at(runs, flat_at), other = flow_rate_at(runs, other_at);
     if (!flat || !other) {
       parts.push_back(Verdict::not_run);
       continue;
     }
-    const Measure diff = difference(*other, *flat);
-    parts.push_back(by_sign(diff, expected_sign));
-    value += (value.empty() ? "" : "; ") + std::string("R = ") + number(s.orifice_radius_cm()) +
-             " cm: " + text(diff, "%+.0f");
+    parts.push_back(by_sign(difference(other->q, flat->q), expected_sign));
+    if (parts.back() == Verdict::not_resolved)
+      out.to_repeat.insert(out.to_repeat.end(), {flat_at, other_at});
+    out.value += (out.value.empty() ? "" : "; ") + std::string("R = ") + number(flat_at.radius_cm) +
+                 " cm: " + difference_text(*other, *flat);
   }
-  return {value.empty() ? "no pair of runs" : "Q(" + number(beta) + "°) − Q(0°) = " + value,
-          combined(parts)};
+  out.value =
+      out.value.empty() ? "no pair of runs" : "Q(" + number(beta) + "°) − Q(0°) = " + out.value;
+  out.verdict = combined(parts);
+  return out;
 }
 
 ClaimResult within(const std::optional<v1::FitValue>& v, double target, double tolerance,
@@ -228,59 +270,52 @@ ClaimResult larger_at_edges(const ValidationData& d) {
           edge > centre ? Verdict::pass : Verdict::fail};
 }
 
-std::vector<double> axis(const std::vector<v1::RunResult>& runs, bool gaps) {
-  std::vector<double> out;
-  for (const auto& r : runs) {
-    const double v = gaps ? r.summary().gap_over_d() : r.summary().plate_friction();
-    if (std::none_of(out.begin(), out.end(), [&](double o) { return same_parameter(o, v); }))
-      out.push_back(v);
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 ClaimResult friction_lowers_q(const ValidationData& d) {
   const auto& runs = d.study("fig7");
-  const auto mus = axis(runs, false);
+  const auto mus = axis(runs, &SweepPoint::plate_friction);
   if (mus.size() < 2) return {"fewer than two frictions", Verdict::not_run};
-  std::string value;
+  const double radius = runs.front().summary().orifice_radius_cm();
+  ClaimResult out{"", Verdict::not_run};
   std::vector<Verdict> parts;
-  for (double gap : axis(runs, true)) {
-    const auto r = runs.front().summary().orifice_radius_cm();
-    const auto high = flow_rate(find(runs, 0, r, gap, mus.back()));
-    const auto none = flow_rate(find(runs, 0, r, gap, mus.front()));
+  for (double gap : axis(runs, &SweepPoint::gap_over_d)) {
+    const SweepPoint high_at{0, radius, gap, mus.back()}, none_at{0, radius, gap, mus.front()};
+    const auto high = flow_rate_at(runs, high_at), none = flow_rate_at(runs, none_at);
     if (!high || !none) {
       parts.push_back(Verdict::not_run);
       continue;
     }
-    const Measure diff = difference(*high, *none);
-    parts.push_back(by_sign(diff, -1));
-    value += (value.empty() ? "" : "; ") + std::string("ε = ") + number(gap, "%.2f") +
-             " d: " + text(diff, "%+.0f");
+    parts.push_back(by_sign(difference(high->q, none->q), -1));
+    if (parts.back() == Verdict::not_resolved)
+      out.to_repeat.insert(out.to_repeat.end(), {high_at, none_at});
+    out.value += (out.value.empty() ? "" : "; ") + std::string("ε = ") + number(gap, "%.2f") +
+                 " d: " + difference_text(*high, *none);
   }
-  return {"Q(μ_w = " + number(mus.back()) + ") − Q(0) = " + value, combined(parts)};
+  out.value = "Q(μ_w = " + number(mus.back()) + ") − Q(0) = " + out.value;
+  out.verdict = combined(parts);
+  return out;
 }
 
 // The range of Q over ε at each μ_w, against the fall of Q from the lowest μ_w to the highest.
 ClaimResult gap_matters_little(const ValidationData& d) {
   const auto& runs = d.study("fig7");
-  const auto mus = axis(runs, false);
+  if (runs.empty()) return {"no pair of frictions", Verdict::not_run};
+  const auto mus = axis(runs, &SweepPoint::plate_friction),
+             gaps = axis(runs, &SweepPoint::gap_over_d);
+  const double radius = runs.front().summary().orifice_radius_cm();
   double widest_over_gap = 0, smallest_over_mu = INFINITY;
   for (double mu : mus) {
     double lo = INFINITY, hi = -INFINITY;
-    for (const auto& r : runs) {
-      const auto& s = r.summary();
-      if (!s.has_flow_rate_mean_beads_per_s() || !same_parameter(s.plate_friction(), mu)) continue;
-      lo = std::min(lo, s.flow_rate_mean_beads_per_s());
-      hi = std::max(hi, s.flow_rate_mean_beads_per_s());
+    for (double gap : gaps) {
+      if (const auto q = flow_rate_at(runs, {0, radius, gap, mu})) {
+        lo = std::min(lo, q->q.value), hi = std::max(hi, q->q.value);
+      }
     }
     if (hi > lo) widest_over_gap = std::max(widest_over_gap, hi - lo);
   }
-  for (double gap : axis(runs, true)) {
-    const double r = runs.front().summary().orifice_radius_cm();
-    const auto none = flow_rate(find(runs, 0, r, gap, mus.front()));
-    const auto high = flow_rate(find(runs, 0, r, gap, mus.back()));
-    if (none && high) smallest_over_mu = std::min(smallest_over_mu, none->value - high->value);
+  for (double gap : gaps) {
+    const auto none = flow_rate_at(runs, {0, radius, gap, mus.front()});
+    const auto high = flow_rate_at(runs, {0, radius, gap, mus.back()});
+    if (none && high) smallest_over_mu = std::min(smallest_over_mu, none->q.value - high->q.value);
   }
   if (!std::isfinite(smallest_over_mu)) return {"no pair of frictions", Verdict::not_run};
   return {"Q over ε at fixed μ_w spans at most " + number(widest_over_gap, "%.0f") +
@@ -288,19 +323,23 @@ ClaimResult gap_matters_little(const ValidationData& d) {
           widest_over_gap < 0.5 * smallest_over_mu ? Verdict::pass : Verdict::fail};
 }
 
-// dQ/dε at each μ_w of the class, its sign the claim's.
+// dQ/dε at each μ_w of the class, its sign the claim's. Each run is a sample of Q at its ε, so
+// the runs of further seeds enter the line as they are.
 ClaimResult gap_trend(const ValidationData& d, double mu_lo, double mu_hi, int expected_sign) {
   const auto& runs = d.study("fig7");
-  std::string value;
+  ClaimResult out{"", Verdict::not_run};
   std::vector<Verdict> parts;
-  for (double mu : axis(runs, false)) {
+  for (double mu : axis(runs, &SweepPoint::plate_friction)) {
     if (mu < mu_lo - 1e-9 || mu > mu_hi + 1e-9) continue;
     std::vector<double> x;
     std::vector<Measure> y;
+    std::vector<SweepPoint> points;
     for (const auto& r : runs) {
       const auto q = flow_rate(&r);
-      if (same_parameter(r.summary().plate_friction(), mu) && q && q->error > 0)
+      if (same_parameter(r.summary().plate_friction(), mu) && q && q->error > 0) {
         x.push_back(r.summary().gap_over_d()), y.push_back(*q);
+        points.push_back(axes_of(r.summary()));
+      }
     }
     if (x.size() < 2) {
       parts.push_back(Verdict::not_run);
@@ -308,23 +347,28 @@ ClaimResult gap_trend(const ValidationData& d, double mu_lo, double mu_hi, int e
     }
     const Measure slope = weighted_slope(x, y);
     parts.push_back(by_sign(slope, expected_sign));
-    value += (value.empty() ? "" : "; ") + std::string("μ_w = ") + number(mu) + ": " +
-             text(slope, "%+.0f") + " beads/s per d";
+    if (parts.back() == Verdict::not_resolved)
+      out.to_repeat.insert(out.to_repeat.end(), points.begin(), points.end());
+    out.value += (out.value.empty() ? "" : "; ") + std::string("μ_w = ") + number(mu) + ": " +
+                 text(slope, "%+.0f") + " beads/s per d over " + std::to_string(x.size()) + " runs";
   }
-  return {value.empty() ? "no friction of this class was run" : "dQ/dε at " + value,
-          combined(parts)};
+  out.value = out.value.empty() ? "no friction of this class was run" : "dQ/dε at " + out.value;
+  out.verdict = combined(parts);
+  return out;
 }
 
 ClaimResult naive_overestimates(const ValidationData& d) {
   const auto& runs = d.study("naive2d");
   if (runs.size() < 2) return {"the two runs are missing", Verdict::not_run};
   const double r = runs.front().summary().orifice_radius_cm();
-  const auto naive = flow_rate(find(runs, 0, r, 1.0, 0.0));
-  const auto real = flow_rate(find(runs, 0, r, 1.10, 0.23));
+  const SweepPoint naive_at{0, r, 1.0, 0.0}, real_at{0, r, 1.10, 0.23};
+  const auto naive = flow_rate_at(runs, naive_at), real = flow_rate_at(runs, real_at);
   if (!naive || !real) return {"a run has no flow rate", Verdict::not_run};
-  const Measure diff = difference(*naive, *real);
-  return {"Q(ε = d, μ_w = 0) − Q(ε = 1.10 d, μ_w = 0.23) = " + text(diff, "%+.0f") + " beads/s",
-          by_sign(diff, +1)};
+  ClaimResult out{"Q(ε = d, μ_w = 0) − Q(ε = 1.10 d, μ_w = 0.23) = " +
+                      difference_text(*naive, *real) + " beads/s",
+                  by_sign(difference(naive->q, real->q), +1)};
+  if (out.verdict == Verdict::not_resolved) out.to_repeat = {naive_at, real_at};
+  return out;
 }
 
 // The peers' Q on the standard case (LAMMPS and LIGGGHTS, docs/validation.md).
@@ -368,10 +412,6 @@ ClaimResult width_leaves_q(const ValidationData& d) {
 }
 
 }  // namespace
-
-bool same_parameter(double a, double b) {
-  return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b));
-}
 
 const char* to_string(Verdict v) {
   switch (v) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "client/validate_plan.h"
 #include "siloflow/v1/siloflow.pb.h"
 
 namespace siloflow::cli {
@@ -19,6 +20,9 @@ const char* to_string(Verdict v);
 struct ClaimResult {
   std::string value;  // siloflow's number(s) with their uncertainty, or why there are none
   Verdict verdict;
+  // When not resolved: the points of the claim's study whose runs with another seed would
+  // narrow the difference (empty where more seeds are not the remedy).
+  std::vector<SweepPoint> to_repeat = {};
 };
 
 // The stored runs of each study of the plan, by the study's name.
@@ -38,9 +42,5 @@ struct Claim {
 };
 
 const std::vector<Claim>& validation_claims();
-
-// Whether two runs' values of a parameter (β, R, ε, μ_w) are the same point of a sweep: the one
-// rule by which the claims and the report's figures pick runs.
-bool same_parameter(double a, double b);
 
 }  // namespace siloflow::cli

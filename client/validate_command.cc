@@ -316,16 +316,19 @@ double simulation_wall_time_s(const ValidationData& data) {
 
 // The report: the header, one row per claim, then each study's figures and runs. Returns the
 // number of claims that failed.
-int write_report(const fs::path& path, const ValidationPlan& plan, const ValidateOptions& o,
+int write_report(const fs::path& path, const ValidationPlan& plan, std::size_t first_seed_points,
                  const PointRuns& runs, const ValidationData& data,
-                 const std::vector<FigureFile>& figures, double wall_s) {
+                 const std::vector<FigureFile>& figures, double wall_s, bool quiet) {
   std::ofstream md(path);
+  const std::size_t repeated = point_count(plan) - first_seed_points;
   md << "# siloflow validation at the " << to_string(plan.scale) << " scale\n\n"
      << "Written " << utc_now() << " by `siloflow validate --scale " << to_string(plan.scale)
-     << "`, engine " << SILOFLOW_ENGINE_VERSION << ". Runs: " << point_count(plan) << " points, "
-     << runs.run << " simulated now, " << runs.reused << " taken from " << runs.where << ", "
-     << runs.failed << " failed; " << static_cast<long>(wall_s)
-     << " s of wall time for this command, and " << static_cast<long>(simulation_wall_time_s(data))
+     << "`, engine " << SILOFLOW_ENGINE_VERSION << ". Runs: " << point_count(plan) << " points ("
+     << first_seed_points << " with seed 1, " << repeated
+     << " repeated with further seeds for claims not resolved), " << runs.run << " simulated now, "
+     << runs.reused << " taken from " << runs.where << ", " << runs.failed << " failed; "
+     << static_cast<long>(wall_s) << " s of wall time for this command, and "
+     << static_cast<long>(simulation_wall_time_s(data))
      << " s for the runs' simulations, each counted once wherever and whenever it ran.\n\n"
      << plan.note << "\n\n";
   if (!plan.meaningful)
@@ -358,11 +361,58 @@ int write_report(const fs::path& path, const ValidationPlan& plan, const Validat
     if (study.name == "fig2b") write_fit_table(md, data.fits(study.name));
     write_runs_table(md, study, runs.ids.at(study.name), data.study(study.name));
   }
-  if (!o.quiet) {
+  if (!quiet) {
     std::fprintf(stderr, "validate: %d pass, %d fail, %d not resolved, %d not run; wrote %s\n",
                  counts[0], counts[1], counts[2], counts[3], path.c_str());
   }
   return counts[1];
+}
+
+// Each study's stored runs, read back from where they went.
+ValidationData read_runs(const PointRuns& runs, RunSource& source) {
+  ValidationData data;
+  for (const auto& [study, study_ids] : runs.ids) {
+    for (const auto& id : study_ids) {
+      if (!id) continue;
+      if (auto run = source.run(*id)) data.runs[study].push_back(std::move(*run));
+    }
+  }
+  return data;
+}
+
+// The points of every claim that is not resolved and says which runs would narrow it, again with
+// `seed`: a plan of those points alone, by study.
+ValidationPlan repeats(const ValidationPlan& plan, const ValidationData& data, std::uint64_t seed) {
+  std::map<std::string, std::vector<SweepPoint>> wanted;
+  for (const auto& claim : validation_claims()) {
+    const ClaimResult r = claim.check(data);
+    if (r.verdict != Verdict::not_resolved) continue;
+    auto& points = wanted[claim.figure];
+    points.insert(points.end(), r.to_repeat.begin(), r.to_repeat.end());
+  }
+  ValidationPlan out = plan;
+  out.studies.clear();
+  for (const auto& study : plan.studies) {
+    const auto it = wanted.find(study.name);
+    if (it == wanted.end()) continue;
+    auto points = with_seed(study, it->second, seed);
+    if (!points.empty()) out.studies.push_back({study.name, study.title, std::move(points)});
+  }
+  return out;
+}
+
+// `more`'s runs after `runs`' and its points after `plan`'s, study by study, so that each study's
+// ids stay in the order of its points.
+void append(ValidationPlan& plan, PointRuns& runs, const ValidationPlan& more_plan,
+            const PointRuns& more) {
+  for (const auto& study : more_plan.studies) {
+    auto into = std::find_if(plan.studies.begin(), plan.studies.end(),
+                             [&](const Study& s) { return s.name == study.name; });
+    into->points.insert(into->points.end(), study.points.begin(), study.points.end());
+    const auto& ids = more.ids.at(study.name);
+    runs.ids[study.name].insert(runs.ids[study.name].end(), ids.begin(), ids.end());
+  }
+  runs.reused += more.reused, runs.run += more.run, runs.failed += more.failed;
 }
 
 }  // namespace
@@ -378,20 +428,29 @@ int validate_command(const ValidateOptions& o) {
   const bool on_server = o.server.configured() && !o.local && o.db.empty();
   if (on_server) where.db.clear();
   const auto started = std::chrono::steady_clock::now();
-  const PointRuns runs = on_server ? run_on_server(plan, o) : run_here(plan, o, where.db);
+  auto run_plan = [&](const ValidationPlan& p) {
+    return on_server ? run_on_server(p, o) : run_here(p, o, where.db);
+  };
+  ValidationPlan executed = plan;  // the plan, then the points repeated with further seeds
+  PointRuns runs = run_plan(plan);
+  const auto source = open_run_source(where, o.server);
+  ValidationData data = read_runs(runs, *source);
+  for (int seed = 2; seed <= plan.max_seeds; ++seed) {
+    const ValidationPlan again = repeats(plan, data, static_cast<std::uint64_t>(seed));
+    if (again.studies.empty()) break;
+    if (!o.quiet) {
+      std::fprintf(stderr, "validate: %zu points again with seed %d, for claims not resolved\n",
+                   point_count(again), seed);
+    }
+    append(executed, runs, again, run_plan(again));
+    data = read_runs(runs, *source);
+  }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
-  const auto source = open_run_source(where, o.server);
-  ValidationData data;
-  for (const auto& [study, study_ids] : runs.ids) {
-    for (const auto& id : study_ids) {
-      if (!id) continue;
-      if (auto run = source->run(*id)) data.runs[study].push_back(std::move(*run));
-    }
-  }
   const auto figures = draw_figures(data, dir);
-  const int failed = write_report(dir / "REPORT.md", plan, o, runs, data, figures, wall_s);
+  const int failed = write_report(dir / "REPORT.md", executed, point_count(plan), runs, data,
+                                  figures, wall_s, o.quiet);
   return plan.meaningful && failed > 0 ? 1 : 0;
 }
 

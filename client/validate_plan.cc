@@ -22,9 +22,7 @@ std::string number(double v, const char* unit = "") {
   return text;
 }
 
-struct Axes {
-  double beta_deg = 0, radius_cm = 1, gap_over_d = 1.10, plate_friction = 0.23;
-};
+using Axes = SweepPoint;
 
 std::string label(const Axes& a) {
   char text[128];
@@ -61,7 +59,7 @@ class PointMaker {
       o.width = number(w, "cm");
       if (width_factor != 1.0) extra = ", W = " + number(w, " cm");
     }
-    return {o, label(a) + extra};
+    return {o, label(a) + extra, a};
   }
 
  private:
@@ -95,10 +93,36 @@ ValidationPoint standard_case() {
   o.gap = "1.10d";
   o.wall_friction = "0.23";
   o.beads = 7979;
-  return {o, "the standard case: W = 10 cm, R = 1 cm, β = 0°, 7979 beads"};
+  return {o, "the standard case: W = 10 cm, R = 1 cm, β = 0°, 7979 beads", {0, 1, 1.10, 0.23}};
 }
 
 }  // namespace
+
+bool same_parameter(double a, double b) {
+  return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b));
+}
+
+bool same_point(const SweepPoint& a, const SweepPoint& b) {
+  return same_parameter(a.beta_deg, b.beta_deg) && same_parameter(a.radius_cm, b.radius_cm) &&
+         same_parameter(a.gap_over_d, b.gap_over_d) &&
+         same_parameter(a.plate_friction, b.plate_friction);
+}
+
+std::vector<ValidationPoint> with_seed(const Study& study, const std::vector<SweepPoint>& points,
+                                       std::uint64_t seed) {
+  std::vector<ValidationPoint> out;
+  for (const auto& p : study.points) {
+    if (std::none_of(points.begin(), points.end(),
+                     [&](const SweepPoint& q) { return same_point(p.axes, q); })) {
+      continue;
+    }
+    ValidationPoint again = p;
+    again.options.seed = seed;
+    again.label += ", seed " + std::to_string(seed);
+    out.push_back(again);
+  }
+  return out;
+}
 
 ValidationScale parse_validation_scale(const std::string& word) {
   if (word == "tiny") return ValidationScale::tiny;
@@ -128,7 +152,8 @@ ValidationPlan validation_plan(ValidationScale scale) {
   const auto gaps = tiny ? std::vector<double>{1.05, 1.20} : kGapsOverD;
   const auto frictions = tiny ? std::vector<double>{0.0, 0.4, 0.8} : kPlateFrictions;
 
-  ValidationPlan plan{scale, !tiny, "", {}};
+  // Tiny repeats once, so that the pipeline's repeats are tested too.
+  ValidationPlan plan{scale, !tiny, "", {}, tiny ? 2 : 3};
   Study q_of_r{"fig2b", "Fig. 2b and 5: Q(R), v_c(R), φ_c(R), J_c(R) for β = 0°, 30°, 60°", {}};
   for (double beta : {0.0, 30.0, 60.0}) {
     for (double r : radii) q_of_r.points.push_back(point({beta, r, 1.10, 0.23}));

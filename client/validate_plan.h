@@ -4,6 +4,7 @@
 // reruns by hand is the same run.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,20 @@ enum class ValidationScale { tiny, quick, paper };
 ValidationScale parse_validation_scale(const std::string& word);
 const char* to_string(ValidationScale scale);
 
+// Whether two runs' values of a parameter (β, R, ε, μ_w) are the same point of a sweep: the one
+// rule by which the plan, the claims and the report's figures pick runs.
+bool same_parameter(double a, double b);
+
+// A point of a sweep by its four axes: how a claim names the runs it reads.
+struct SweepPoint {
+  double beta_deg = 0, radius_cm = 1, gap_over_d = 1.10, plate_friction = 0.23;
+};
+bool same_point(const SweepPoint& a, const SweepPoint& b);
+
 struct ValidationPoint {
   RunOptions options;
   std::string label;  // "β = 30°, R = 1.95 cm, ε = 1.10 d, μ_w = 0.23"
+  SweepPoint axes;
 };
 
 struct Study {
@@ -33,8 +45,16 @@ struct ValidationPlan {
   bool meaningful;   // false for tiny: its verdicts say nothing of the physics
   std::string note;  // how this scale differs from the paper's system
   std::vector<Study> studies;
+  // A claim on a small difference that is not resolved has its points run again with seeds
+  // 2, 3, ... up to this many seeds in all (docs/validation.md, "Seeds").
+  int max_seeds = 3;
 };
 
 ValidationPlan validation_plan(ValidationScale scale);
+
+// The points of `study` in `plan` (seed 1) at the axes of `points`, with `seed` instead, their
+// labels saying so.
+std::vector<ValidationPoint> with_seed(const Study& study, const std::vector<SweepPoint>& points,
+                                       std::uint64_t seed);
 
 }  // namespace siloflow::cli

@@ -45,16 +45,34 @@ TEST(CliValidate, TinyWritesAWholeReportAndResumesFromItsStore) {
     EXPECT_EQ(file_text(dir / png).substr(0, 4), "\x89PNG") << png;
     EXPECT_NE(report.find(std::string("](") + png + ")"), std::string::npos) << png;
   }
-  // 13 runs: 15 points, of which two are the same work as another study's.
-  EXPECT_NE(report.find("15 points, 13 simulated now, 2 taken from the store"), std::string::npos)
-      << report.substr(0, 600);
+  // 15 points with seed 1, of which two are the same work as another study's; then the points
+  // of the claims not resolved again with seed 2 (at tiny some always are: 20-bead blocks).
+  const std::regex counts(
+      "Runs: (\\d+) points \\(15 with seed 1, (\\d+) repeated with further seeds for claims not "
+      "resolved\\), (\\d+) simulated now, (\\d+) taken from the store");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(report, m, counts)) << report.substr(0, 600);
+  const int points = std::stoi(m[1]), repeated = std::stoi(m[2]), simulated = std::stoi(m[3]),
+            taken = std::stoi(m[4]);
+  EXPECT_EQ(points, 15 + repeated);
+  EXPECT_GT(repeated, 0);
+  EXPECT_EQ(simulated + taken, points);
+  EXPECT_GE(taken, 2);  // the shared points at least
+  EXPECT_NE(report.find(", seed 2 |"), std::string::npos) << "no repeated point in a runs table";
+  EXPECT_NE(report.find(" seeds)"), std::string::npos) << "no claim says it pooled seeds";
   EXPECT_EQ(report.find("the simulation failed"), std::string::npos);
 
+  // A second validation reuses every run, the repeated ones included, and so repeats the same.
   const auto again = siloflow::testing::run_siloflow(args);
   ASSERT_EQ(again.status, 0) << again.out;
+  const std::string second = file_text(dir / "REPORT.md");
   EXPECT_NE(
-      file_text(dir / "REPORT.md").find("15 points, 0 simulated now, 15 taken from the store"),
-      std::string::npos);
+      second.find(std::to_string(points) + " points (15 with seed 1, " + std::to_string(repeated) +
+                  " repeated with further seeds for claims not "
+                  "resolved), 0 simulated now, " +
+                  std::to_string(points) + " taken from the store"),
+      std::string::npos)
+      << second.substr(0, 600);
   fs::remove_all(dir);
 }
 

@@ -86,6 +86,44 @@ TEST(ValidateClaims, ATrendOverTheGapHasTheSignOfItsSlope) {
   EXPECT_EQ(verdict("fig7.gap", d), Verdict::pass);  // 250 over ε against 1495 over μ_w
 }
 
+const Claim& claim(const std::string& id) {
+  const auto& claims = validation_claims();
+  return *std::find_if(claims.begin(), claims.end(), [&](const Claim& c) { return c.id == id; });
+}
+
+// 50 beads/s apart with s.e.m. 20 each (1.8σ) is not resolved, and the claim names both points.
+// A second seed at each (2310 and 2240 ± 20) pools to 2305 and 2245 ± 14: 60 ± 20, resolved (3σ).
+TEST(ValidateClaims, AnUnresolvedDifferenceNamesItsPointsAndFurtherSeedsArePooled) {
+  ValidationData d;
+  d.runs["fig2b"] = {run(0, 1, 1.1, 0.23, 2300, 20), run(30, 1, 1.1, 0.23, 2250, 20)};
+  const ClaimResult before = claim("fig2b.hopper_slower").check(d);
+  EXPECT_EQ(before.verdict, Verdict::not_resolved);
+  ASSERT_EQ(before.to_repeat.size(), 2u);
+  EXPECT_TRUE(same_point(before.to_repeat[0], {0, 1, 1.1, 0.23}));
+  EXPECT_TRUE(same_point(before.to_repeat[1], {30, 1, 1.1, 0.23}));
+  d.runs["fig2b"].push_back(run(0, 1, 1.1, 0.23, 2310, 20));
+  d.runs["fig2b"].push_back(run(30, 1, 1.1, 0.23, 2240, 20));
+  const ClaimResult after = claim("fig2b.hopper_slower").check(d);
+  EXPECT_EQ(after.verdict, Verdict::pass) << after.value;
+  EXPECT_NE(after.value.find("-60 ± 20 (2 seeds)"), std::string::npos) << after.value;
+  EXPECT_TRUE(after.to_repeat.empty());
+  // A claim that more seeds cannot help (a tolerance on a fit) names no point.
+  EXPECT_TRUE(claim("fig2b.pearson").check(d).to_repeat.empty());
+}
+
+// The points repeated with another seed are the study's at those axes, and only those.
+TEST(ValidatePlan, APointRepeatedWithAnotherSeedIsTheSameRunOptionsButTheSeed) {
+  const ValidationPlan quick = validation_plan(ValidationScale::quick);
+  const Study& fig2b = quick.studies.front();
+  const auto again = with_seed(fig2b, {{30, 1.2, 1.10, 0.23}, {0, 1.2, 1.10, 0.23}}, 3);
+  ASSERT_EQ(again.size(), 2u);  // in the study's order: β = 0° first
+  EXPECT_TRUE(same_point(again[0].axes, {0, 1.2, 1.10, 0.23}));
+  EXPECT_EQ(again[0].options.seed, 3u);
+  EXPECT_EQ(again[0].options.width, "6cm");  // W = 2.5 D
+  EXPECT_NE(again[0].label.find(", seed 3"), std::string::npos);
+  EXPECT_EQ(quick.max_seeds, 3);
+}
+
 TEST(ValidateClaims, NoRunsAtAllLeaveEveryClaimNotRun) {
   for (const auto& claim : validation_claims()) {
     EXPECT_EQ(claim.check({}).verdict, Verdict::not_run) << claim.id;
