@@ -137,10 +137,20 @@ ClaimResult pearson(const ValidationData& d) {
   std::vector<Verdict> parts;
   for (double beta : {0.0, 30.0}) {
     const auto* g = fit_group(fits, beta);
-    const bool fitted = g && g->has_gamma() && g->runs_size() >= 3;
-    value +=
-        (value.empty() ? "" : "; ") + std::string("β = ") + number(beta) + "°: " +
-        (fitted ? "r = " + number(g->pearson_r(), "%.4f") : "no fit (it needs 3 radii or more)");
+    // Eq. 6 needs γ and φ_∞, and a line through fewer than 3 radii says nothing (repeated seeds
+    // are more runs, not more radii).
+    std::vector<double> radii;
+    if (g) {
+      for (const auto& run : g->runs()) {
+        if (std::none_of(radii.begin(), radii.end(),
+                         [&](double r) { return same_parameter(r, run.orifice_radius_cm()); }))
+          radii.push_back(run.orifice_radius_cm());
+      }
+    }
+    const bool fitted = g && g->has_gamma() && g->has_phi_inf() && radii.size() >= 3;
+    value += (value.empty() ? "" : "; ") + std::string("β = ") + number(beta) + "°: " +
+             (fitted ? "r = " + number(g->pearson_r(), "%.4f")
+                     : "no fit (it needs γ, φ_∞ and 3 radii or more)");
     parts.push_back(!fitted                 ? Verdict::not_run
                     : g->pearson_r() > 0.99 ? Verdict::pass
                                             : Verdict::fail);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "client/units.h"
 #include "client/validate_plan.h"
@@ -109,6 +110,24 @@ TEST(ValidateClaims, AnUnresolvedDifferenceNamesItsPointsAndFurtherSeedsArePoole
   EXPECT_TRUE(after.to_repeat.empty());
   // A claim that more seeds cannot help (a tolerance on a fit) names no point.
   EXPECT_TRUE(claim("fig2b.pearson").check(d).to_repeat.empty());
+}
+
+// Two radii run with two seeds each are four runs but still two radii: no law to correlate with.
+TEST(ValidateClaims, RepeatedSeedsAreNotMoreRadiiForTheLawsFit) {
+  ValidationData d;
+  for (double beta : {0.0, 30.0}) {
+    for (double radius : {0.4, 0.5}) {
+      for (double scatter : {0.99, 1.01}) {
+        v1::RunResult r = run(beta, radius, 1.1, 0.23, 2000 * radius * scatter, 20);
+        auto* s = r.mutable_summary();
+        s->set_a(0.5), s->set_b(0.5), s->set_phi_c(0.7 * scatter);
+        s->set_v_c_cm_s(std::sqrt(2 * 1.1 * 981 * radius) * scatter);
+        d.runs["fig2b"].push_back(r);
+      }
+    }
+  }
+  const ClaimResult r = claim("fig2b.pearson").check(d);
+  EXPECT_EQ(r.verdict, Verdict::not_run) << r.value;
 }
 
 // The points repeated with another seed are the study's at those axes, and only those.
