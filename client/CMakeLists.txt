@@ -23,6 +23,7 @@ configure_file(units_table.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/client/uni
 add_library(siloflow_cli_core
   units.cc
   run_options.cc
+  job_counts_display.cc
   progress_display.cc
   json_output.cc
   export_table.cc

@@ -14,6 +14,7 @@
 #include <random>
 #include <thread>
 
+#include "client/job_counts_display.h"
 #include "client/json_output.h"
 #include "client/units.h"
 #include "storage/job_state.h"
@@ -215,50 +216,20 @@ int submit_command(Remote& remote, const v1::SubmitRequest& request, bool json, 
 
 // A sweep's jobs, followed by polling the job list: counts and an overall bar.
 int watch_sweep_command(Remote& remote, const std::string& sweep_id, bool json) {
-  const bool terminal_display = !json && isatty(fileno(stdout));
-  std::string last_line;
+  JobCountsDisplay display(stdout, "sweep " + sweep_id, json, {{"sweep_id", sweep_id}});
   for (;;) {
     v1::ListJobsRequest req;
     req.set_sweep_id(sweep_id);
     req.set_page_size(1000);
-    int total = 0, done = 0, bad = 0, running = 0, queued = 0;
-    const auto status = for_each_job(remote, req, [&](const v1::Job& j) {
-      ++total;
-      done += storage::is_terminal(j.state());
-      bad += storage::is_terminal(j.state()) && j.state() != v1::JOB_STATE_SUCCEEDED;
-      running += storage::is_active(j.state());
-      queued += j.state() == v1::JOB_STATE_QUEUED;
-    });
+    JobCounts counts;
+    const auto status = for_each_job(remote, req, [&](const v1::Job& j) { counts.add(j.state()); });
     if (!status.ok()) return remote.report("watch", status);
-    if (total == 0) {
+    if (counts.total == 0) {
       std::fprintf(stderr, "siloflow watch: no jobs in sweep %s\n", sweep_id.c_str());
       return 1;
     }
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "sweep %s: %d/%d done (%d failed/cancelled/clogged), %d running, %d queued",
-                  sweep_id.c_str(), done, total, bad, running, queued);
-    if (line != last_line) {
-      if (json) {
-        std::cout << nlohmann::json{{"sweep_id", sweep_id}, {"jobs", total},
-                                    {"done", done},         {"running", running},
-                                    {"queued", queued},     {"failed_cancelled_clogged", bad}}
-                         .dump()
-                  << "\n";
-      } else if (terminal_display) {
-        const int filled = 20 * done / total;
-        std::printf("\r\033[K[%s%s] %s", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                    std::string(static_cast<std::size_t>(20 - filled), '.').c_str(), line);
-      } else {
-        std::printf("%s\n", line);
-      }
-      std::fflush(stdout);
-      last_line = line;
-    }
-    if (done == total) {
-      if (terminal_display) std::printf("\n");
-      return bad > 0 ? 1 : 0;
-    }
+    display.show(counts);
+    if (counts.done == counts.total) return counts.unsuccessful > 0 ? 1 : 0;
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
 }

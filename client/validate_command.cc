@@ -6,10 +6,12 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <thread>
 
 #include "client/analysis_commands.h"
+#include "client/job_counts_display.h"
 #include "client/progress_display.h"
 #include "client/remote.h"
 #include "client/run_command.h"
@@ -157,19 +159,24 @@ PointRuns run_on_server(const ValidationPlan& plan, const ValidateOptions& o) {
                  distinct.size(), remote.address().c_str());
   }
   std::map<std::string, v1::Job> ended;
-  for (std::size_t last = SIZE_MAX; ended.size() < distinct.size();) {
+  // The points' jobs as `siloflow watch --sweep` shows a sweep's; stderr, as the local runs'.
+  std::optional<JobCountsDisplay> display;
+  if (!o.quiet) display.emplace(stderr, "validation on " + remote.address(), false);
+  while (ended.size() < distinct.size()) {
+    JobCounts counts;
     for (const auto& id : distinct) {
-      if (ended.count(id)) continue;
-      const v1::Job job = get_job(remote, id);
-      if (storage::is_terminal(job.state())) ended[id] = job;
+      if (!ended.count(id)) {
+        const v1::Job job = get_job(remote, id);
+        if (storage::is_terminal(job.state())) ended[id] = job;
+        counts.add(job.state());
+      } else {
+        counts.add(ended[id].state());
+      }
     }
-    if (!o.quiet && ended.size() != last) {
-      std::fprintf(stderr, "validate: %zu of %zu jobs on %s have ended\n", ended.size(),
-                   distinct.size(), remote.address().c_str());
-      last = ended.size();
-    }
+    if (display) display->show(counts);
     if (ended.size() < distinct.size()) std::this_thread::sleep_for(std::chrono::seconds(2));
   }
+  display.reset();
   for (const auto& [study, id] : jobs) {
     const v1::Job& job = ended[id];
     const bool stored = job.run_id() > 0;

@@ -2,6 +2,8 @@
 // SQLite file, the CLI and the gRPC API. Each test starts its own server and stops it.
 #include "tests/integration/cluster.h"
 
+#include <regex>
+
 namespace {
 
 using namespace siloflow::testing;
@@ -597,19 +599,29 @@ TEST_F(Cluster, ValidateRunsItsPointsAsJobsOnTheServer) {
   const auto first = cli("validate --scale tiny --quiet --out " + out.string());
   ASSERT_EQ(first.status, 0) << first.out;
   const std::string report = file_text(out / "REPORT.md");
-  EXPECT_NE(report.find("15 points, 13 simulated now, 2 taken from siloflowd at " + address_),
-            std::string::npos)
-      << report.substr(0, 600);
-  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM runs"), "13");
+  // 15 points with seed 1 (13 distinct runs), then those of the claims not resolved with seed 2.
+  const std::regex counts(
+      "Runs: (\\d+) points \\(15 with seed 1, (\\d+) repeated with further seeds for claims not "
+      "resolved\\), (\\d+) simulated now, (\\d+) taken from siloflowd at ");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(report, m, counts)) << report.substr(0, 600);
+  const int points = std::stoi(m[1]), repeated = std::stoi(m[2]), simulated = std::stoi(m[3]);
+  EXPECT_EQ(points, 15 + repeated);
+  EXPECT_GT(repeated, 0);
+  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM runs"), std::to_string(simulated));
   EXPECT_FALSE(fs::exists(out / "runs.sqlite")) << "nothing run here";
-  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM jobs WHERE label LIKE 'validate tiny: fig2b, %'"),
+  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM jobs WHERE label LIKE 'validate tiny: fig2b, %' AND "
+                       "label NOT LIKE '%, seed 2'"),
             "6");
+  EXPECT_NE(sql_scalar("SELECT COUNT(*) FROM jobs WHERE label LIKE '%, seed 2'"), "0");
   EXPECT_NE(report.find("](fig2b-flow-rate.png)"), std::string::npos);
   const auto again = cli("validate --scale tiny --quiet --out " + out.string());
   ASSERT_EQ(again.status, 0) << again.out;
-  EXPECT_NE(file_text(out / "REPORT.md").find("15 points, 0 simulated now, 15 taken"),
-            std::string::npos);
-  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM runs"), "13") << "no work done twice";
+  EXPECT_NE(
+      file_text(out / "REPORT.md").find(", 0 simulated now, " + std::to_string(points) + " taken"),
+      std::string::npos);
+  EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM runs"), std::to_string(simulated))
+      << "no work done twice";
 }
 
 }  // namespace
