@@ -23,7 +23,9 @@ class JobCountsDisplay {
   // ({"sweep_id": "1a2b"}).
   JobCountsDisplay(std::FILE* out, std::string what, bool json,
                    nlohmann::json tag = nlohmann::json::object());
-  ~JobCountsDisplay();
+  ~JobCountsDisplay();  // ends an open line
+  JobCountsDisplay(const JobCountsDisplay&) = delete;
+  JobCountsDisplay& operator=(const JobCountsDisplay&) = delete;
   void show(const JobCounts& counts);
 
  private:

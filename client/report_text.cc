@@ -64,9 +64,17 @@ std::string run_report_text(const v1::RunReport& r) {
        static_cast<long long>(r.beads_initial()), static_cast<unsigned long long>(r.seed()),
        r.derived().time_step_s(), r.threads(), r.threads() == 1 ? "" : "s");
   const auto& s = r.settling();
-  line(out, "  settled:   %.3f s (%s, KE %.2e erg per bead, fastest bead %.2g cm/s)\n", s.time_s(),
-       s.ended_by() == "energy_threshold" ? "energy below threshold" : "time limit reached",
-       s.kinetic_energy_per_bead_erg(), s.max_bead_speed_cm_s());
+  // energy_threshold: at rest by the spec's thresholds, the fastest bead's too when one was given.
+  const char* ended = s.ended_by() != "energy_threshold" ? "time limit reached"
+                      : p.has_settle_max_bead_speed_cm_s()
+                          ? "energy and fastest bead below their thresholds"
+                          : "energy below threshold";
+  char fastest[64] = "";
+  if (s.has_max_bead_speed_cm_s()) {
+    std::snprintf(fastest, sizeof fastest, ", fastest bead %.2g cm/s", s.max_bead_speed_cm_s());
+  }
+  line(out, "  settled:   %.3f s (%s, KE %.2e erg per bead%s)\n", s.time_s(), ended,
+       s.kinetic_energy_per_bead_erg(), fastest);
   const auto& d = r.discharge();
   line(out, "  discharge: %.3f s, %s; %lld beads crossed the exit\n", d.time_s(),
        d.ended_by().c_str(), static_cast<long long>(d.crossings()));

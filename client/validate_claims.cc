@@ -67,11 +67,15 @@ std::optional<PooledRate> flow_rate_at(const std::vector<v1::RunResult>& runs,
   return PooledRate{{sum / k, std::sqrt(variance) / k}, k};
 }
 
-// a − b, and how many seeds went into it when more than one.
-std::string difference_text(const PooledRate& a, const PooledRate& b) {
-  const int seeds = std::max(a.seeds, b.seeds);
-  return text(difference(a.q, b.q), "%+.0f") +
-         (seeds > 1 ? " (" + std::to_string(seeds) + " seeds)" : "");
+// a − b in `unit`, and how many seeds went into each side when more than one.
+std::string difference_text(const PooledRate& a, const PooledRate& b, const char* unit = "") {
+  std::string seeds;
+  if (a.seeds > 1 || b.seeds > 1) {
+    seeds = a.seeds == b.seeds
+                ? " (" + std::to_string(a.seeds) + " seeds each)"
+                : " (" + std::to_string(a.seeds) + " and " + std::to_string(b.seeds) + " seeds)";
+  }
+  return text(difference(a.q, b.q), "%+.0f") + unit + seeds;
 }
 
 // A difference or a slope whose sign is the claim: resolved when it is more than 2σ from zero.
@@ -137,17 +141,7 @@ ClaimResult pearson(const ValidationData& d) {
   std::vector<Verdict> parts;
   for (double beta : {0.0, 30.0}) {
     const auto* g = fit_group(fits, beta);
-    // Eq. 6 needs γ and φ_∞, and a line through fewer than 3 radii says nothing (repeated seeds
-    // are more runs, not more radii).
-    std::vector<double> radii;
-    if (g) {
-      for (const auto& run : g->runs()) {
-        if (std::none_of(radii.begin(), radii.end(),
-                         [&](double r) { return same_parameter(r, run.orifice_radius_cm()); }))
-          radii.push_back(run.orifice_radius_cm());
-      }
-    }
-    const bool fitted = g && g->has_gamma() && g->has_phi_inf() && radii.size() >= 3;
+    const bool fitted = g && law_is_fitted(*g);
     value += (value.empty() ? "" : "; ") + std::string("β = ") + number(beta) + "°: " +
              (fitted ? "r = " + number(g->pearson_r(), "%.4f")
                      : "no fit (it needs γ, φ_∞ and 3 radii or more)");
@@ -158,12 +152,27 @@ ClaimResult pearson(const ValidationData& d) {
   return {value, combined(parts)};
 }
 
+// The distinct points at hopper angle β of a study's runs, whatever their seeds, by radius.
+std::vector<SweepPoint> points_at_angle(const std::vector<v1::RunResult>& runs, double beta) {
+  std::vector<SweepPoint> out;
+  for (const auto& r : runs) {
+    const SweepPoint p = axes_of(r.summary());
+    if (same_parameter(p.beta_deg, beta) &&
+        std::none_of(out.begin(), out.end(), [&](const SweepPoint& q) { return same_point(p, q); }))
+      out.push_back(p);
+  }
+  std::sort(out.begin(), out.end(),
+            [](const SweepPoint& a, const SweepPoint& b) { return a.radius_cm < b.radius_cm; });
+  return out;
+}
+
+// n of the flat silo's Q ∝ R^n, each radius's Q pooled over its seeds.
 ClaimResult exponent(const ValidationData& d) {
+  const auto& runs = d.study("fig2b");
   std::vector<double> r, q;
-  for (const auto& run : d.study("fig2b")) {
-    const auto& s = run.summary();
-    if (same_parameter(s.hopper_angle_deg(), 0) && s.has_flow_rate_mean_beads_per_s()) {
-      r.push_back(s.orifice_radius_cm()), q.push_back(s.flow_rate_mean_beads_per_s());
+  for (const SweepPoint& p : points_at_angle(runs, 0)) {
+    if (const auto pooled = flow_rate_at(runs, p)) {
+      r.push_back(p.radius_cm), q.push_back(pooled->q.value);
     }
   }
   if (r.size() < 2) return {"fewer than two flat-silo runs with a flow rate", Verdict::not_run};
@@ -171,7 +180,7 @@ ClaimResult exponent(const ValidationData& d) {
   if (!std::isfinite(n.error))
     return {"n = " + number(n.value) + " (2 points: no error)", Verdict::not_resolved};
   const Verdict v = std::abs(n.value - 1.5) <= 0.2 ? Verdict::pass : Verdict::fail;
-  return {"n = " + text(n, "%.3f") + " over " + std::to_string(r.size()) + " runs", v};
+  return {"n = " + text(n, "%.3f") + " over " + std::to_string(r.size()) + " radii", v};
 }
 
 // The distinct values of one axis over a study's runs, in order.
@@ -191,18 +200,7 @@ ClaimResult against_flat(const ValidationData& d, double beta, int expected_sign
   const auto& runs = d.study("fig2b");
   ClaimResult out{"", Verdict::not_run};
   std::vector<Verdict> parts;
-  std::vector<SweepPoint> flat_points;  // once each, whatever the seeds
-  for (const auto& r : runs) {
-    const SweepPoint p = axes_of(r.summary());
-    if (same_parameter(p.beta_deg, 0) &&
-        std::none_of(flat_points.begin(), flat_points.end(),
-                     [&](const SweepPoint& q) { return same_point(p, q); })) {
-      flat_points.push_back(p);
-    }
-  }
-  std::sort(flat_points.begin(), flat_points.end(),
-            [](const SweepPoint& a, const SweepPoint& b) { return a.radius_cm < b.radius_cm; });
-  for (const SweepPoint& flat_at : flat_points) {
+  for (const SweepPoint& flat_at : points_at_angle(runs, 0)) {
     SweepPoint other_at = flat_at;
     other_at.beta_deg = beta;
     const auto flat = flow_rate_at(runs, flat_at), other = flow_rate_at(runs, other_at);
@@ -375,7 +373,7 @@ ClaimResult naive_overestimates(const ValidationData& d) {
   const auto naive = flow_rate_at(runs, naive_at), real = flow_rate_at(runs, real_at);
   if (!naive || !real) return {"a run has no flow rate", Verdict::not_run};
   ClaimResult out{"Q(ε = d, μ_w = 0) − Q(ε = 1.10 d, μ_w = 0.23) = " +
-                      difference_text(*naive, *real) + " beads/s",
+                      difference_text(*naive, *real, " beads/s"),
                   by_sign(difference(naive->q, real->q), +1)};
   if (out.verdict == Verdict::not_resolved) out.to_repeat = {naive_at, real_at};
   return out;
@@ -437,10 +435,27 @@ const char* to_string(Verdict v) {
   return "not run";
 }
 
+std::vector<v1::RunResult> ValidationData::first_seed(const std::string& name) const {
+  std::vector<v1::RunResult> out;
+  for (const auto& r : study(name)) {
+    const auto& s = r.summary();
+    const bool seen = std::any_of(out.begin(), out.end(), [&](const v1::RunResult& o) {
+      return same_point(axes_of(o.summary()), axes_of(s)) &&
+             same_parameter(o.summary().width_cm(), s.width_cm());
+    });
+    if (!seen) out.push_back(r);
+  }
+  return out;
+}
+
 v1::FitResponse ValidationData::fits(const std::string& name) const {
   std::vector<v1::RunSummary> rows;
-  for (const auto& r : study(name)) rows.push_back(r.summary());
+  for (const auto& r : first_seed(name)) rows.push_back(r.summary());
   return wire::fit_runs(rows);
+}
+
+bool law_is_fitted(const v1::FitGroup& g) {
+  return g.has_gamma() && g.has_phi_inf() && g.runs_size() >= 3;
 }
 
 const std::vector<v1::RunResult>& ValidationData::study(const std::string& name) const {

@@ -27,11 +27,18 @@ struct ClaimResult {
 
 // The stored runs of each study of the plan, by the study's name.
 struct ValidationData {
-  std::map<std::string, std::vector<v1::RunResult>> runs;
+  std::map<std::string, std::vector<v1::RunResult>> runs;  // seed 1's first, then the repeats
   const std::vector<v1::RunResult>& study(const std::string& name) const;
-  // The cross-run fit of a study's runs (wire/cross_run_analysis.h).
+  // One run per point of a study, its first seed's: what the fits and the figures show. The
+  // repeats serve the differences they were run for; a fit in which the radii that happened to
+  // be repeated weighed more would depend on earlier verdicts.
+  std::vector<v1::RunResult> first_seed(const std::string& name) const;
+  // The cross-run fit of a study's first-seed runs (wire/cross_run_analysis.h).
   v1::FitResponse fits(const std::string& name) const;
 };
+
+// Whether a group's fit gives the law Eq. 6 to correlate with: γ and φ_∞, over 3 radii or more.
+bool law_is_fitted(const v1::FitGroup& group);
 
 struct Claim {
   std::string id;         // "fig5.gamma"

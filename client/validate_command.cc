@@ -8,6 +8,7 @@
 #include <fstream>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 #include "client/analysis_commands.h"
@@ -213,7 +214,7 @@ std::vector<FigureFile> draw_figures(const ValidationData& data, const fs::path&
   for (const auto& a : asks) {
     FigureFile f{a.study, a.file, a.caption, ""};
     std::vector<v1::RunResult> runs;
-    for (const auto& r : data.study(a.study)) {
+    for (const auto& r : data.first_seed(a.study)) {
       const auto mu = a.plate_friction;
       if (!mu || same_parameter(r.summary().plate_friction(), *mu)) runs.push_back(r);
     }
@@ -302,8 +303,7 @@ void write_fit_table(std::ostream& md, const v1::FitResponse& fits) {
        << " | " << g.runs_size() << " | " << fit_text(g.has_gamma(), g.gamma()) << " | "
        << fit_text(g.has_phi_inf(), g.phi_inf()) << " | " << fit_text(g.has_alpha1(), g.alpha1())
        << " | " << fit_text(g.has_alpha2_cm(), g.alpha2_cm()) << " | "
-       << optional_number(g.runs_size() >= 3, g.pearson_r(), "%.4f") << " | " << cell(why)
-       << " |\n";
+       << optional_number(law_is_fitted(g), g.pearson_r(), "%.4f") << " | " << cell(why) << " |\n";
   }
   md << "\n";
 }
@@ -415,6 +415,7 @@ void append(ValidationPlan& plan, PointRuns& runs, const ValidationPlan& more_pl
   for (const auto& study : more_plan.studies) {
     auto into = std::find_if(plan.studies.begin(), plan.studies.end(),
                              [&](const Study& s) { return s.name == study.name; });
+    if (into == plan.studies.end()) throw std::logic_error("a repeat of no study: " + study.name);
     into->points.insert(into->points.end(), study.points.begin(), study.points.end());
     const auto& ids = more.ids.at(study.name);
     runs.ids[study.name].insert(runs.ids[study.name].end(), ids.begin(), ids.end());

@@ -22,9 +22,7 @@ std::string number(double v, const char* unit = "") {
   return text;
 }
 
-using Axes = SweepPoint;
-
-std::string label(const Axes& a) {
+std::string label(const SweepPoint& a) {
   char text[128];
   std::snprintf(text, sizeof text, "β = %g°, R = %g cm, ε = %.2f d, μ_w = %g", a.beta_deg,
                 a.radius_cm, a.gap_over_d, a.plate_friction);
@@ -36,7 +34,7 @@ std::string label(const Axes& a) {
 class PointMaker {
  public:
   PointMaker(ValidationScale scale, RunOptions base) : scale_(scale), base_(std::move(base)) {}
-  ValidationPoint operator()(const Axes& a, double width_factor = 1.0) const {
+  ValidationPoint operator()(const SweepPoint& a, double width_factor = 1.0) const {
     RunOptions o = base_;
     o.beta = number(a.beta_deg);
     o.radius = number(a.radius_cm, "cm");
@@ -110,6 +108,8 @@ bool same_point(const SweepPoint& a, const SweepPoint& b) {
 
 std::vector<ValidationPoint> with_seed(const Study& study, const std::vector<SweepPoint>& points,
                                        std::uint64_t seed) {
+  // Matched by the four axes alone: of a study with one point at two widths (width) both would
+  // be repeated. No claim asks that of it.
   std::vector<ValidationPoint> out;
   for (const auto& p : study.points) {
     if (std::none_of(points.begin(), points.end(),

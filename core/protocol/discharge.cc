@@ -279,10 +279,10 @@ class Discharge {
 
   // Whether the bed is at rest by the spec's criteria: the mean kinetic energy per bead, and the
   // fastest bead when a speed is given.
-  bool at_rest(double ke, double max_speed) const {
+  bool at_rest(double ke_per_bead_erg, double max_bead_speed_cm_s) const {
     const auto& c = spec_.settle;
-    return ke < c.kinetic_energy_per_bead_erg &&
-           (c.max_bead_speed_cm_s == 0.0 || max_speed < c.max_bead_speed_cm_s);
+    return ke_per_bead_erg < c.kinetic_energy_per_bead_erg &&
+           (c.max_bead_speed_cm_s == 0.0 || max_bead_speed_cm_s < c.max_bead_speed_cm_s);
   }
 
   // Step 3: the orifice closed, until the bed is at rest (checked every check_interval_s) or the

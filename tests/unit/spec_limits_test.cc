@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "core/protocol/parameter_limits.h"
+#include "wire/job_key.h"
+#include "wire/run_report.h"
 #include "wire/spec_convert.h"
 
 namespace siloflow::wire {
@@ -123,6 +125,20 @@ TEST(SpecLimits, TheProtoCommentsStateTheRanges) {
               std::string::npos)
         << f->name() << ": " << comment;
   }
+}
+
+// A criterion added to the protocol, off by default, leaves the resolved spec (and so the job key
+// of every run stored before it) as it was; given, it is part of the key and travels intact.
+TEST(SpecLimits, TheSettlingSpeedIsInTheKeyOnlyWhenGiven) {
+  protocol::DischargeSpec spec;
+  const std::string before = canonical_parameters(resolved_parameters(spec));
+  EXPECT_EQ(before.find("settle_max_bead_speed_cm_s"), std::string::npos) << before;
+  spec.settle.max_bead_speed_cm_s = 0.01;
+  const v1::JobSpec with_speed = resolved_parameters(spec);
+  EXPECT_NE(canonical_parameters(with_speed).find("\"settle_max_bead_speed_cm_s\":0.01"),
+            std::string::npos);
+  EXPECT_NE(job_key(spec), job_key(protocol::DischargeSpec{}));
+  EXPECT_EQ(to_discharge_spec(with_speed).settle.max_bead_speed_cm_s, 0.01);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "client/units.h"
 #include "client/validate_plan.h"
@@ -89,7 +90,10 @@ TEST(ValidateClaims, ATrendOverTheGapHasTheSignOfItsSlope) {
 
 const Claim& claim(const std::string& id) {
   const auto& claims = validation_claims();
-  return *std::find_if(claims.begin(), claims.end(), [&](const Claim& c) { return c.id == id; });
+  const auto it =
+      std::find_if(claims.begin(), claims.end(), [&](const Claim& c) { return c.id == id; });
+  if (it == claims.end()) throw std::out_of_range("no claim " + id);
+  return *it;
 }
 
 // 50 beads/s apart with s.e.m. 20 each (1.8σ) is not resolved, and the claim names both points.
@@ -106,18 +110,17 @@ TEST(ValidateClaims, AnUnresolvedDifferenceNamesItsPointsAndFurtherSeedsArePoole
   d.runs["fig2b"].push_back(run(30, 1, 1.1, 0.23, 2240, 20));
   const ClaimResult after = claim("fig2b.hopper_slower").check(d);
   EXPECT_EQ(after.verdict, Verdict::pass) << after.value;
-  EXPECT_NE(after.value.find("-60 ± 20 (2 seeds)"), std::string::npos) << after.value;
+  EXPECT_NE(after.value.find("-60 ± 20 (2 seeds each)"), std::string::npos) << after.value;
   EXPECT_TRUE(after.to_repeat.empty());
-  // A claim that more seeds cannot help (a tolerance on a fit) names no point.
-  EXPECT_TRUE(claim("fig2b.pearson").check(d).to_repeat.empty());
 }
 
-// Two radii run with two seeds each are four runs but still two radii: no law to correlate with.
-TEST(ValidateClaims, RepeatedSeedsAreNotMoreRadiiForTheLawsFit) {
+// Repeats serve the differences they were run for: the fits see each point's first seed only, so
+// two radii run with two seeds are two radii to the law, too few to correlate with.
+TEST(ValidateClaims, TheFitsTakeEachPointsFirstSeedOnly) {
   ValidationData d;
-  for (double beta : {0.0, 30.0}) {
-    for (double radius : {0.4, 0.5}) {
-      for (double scatter : {0.99, 1.01}) {
+  for (double scatter : {0.99, 1.01}) {  // seed 1, then seed 2
+    for (double beta : {0.0, 30.0}) {
+      for (double radius : {0.4, 0.5}) {
         v1::RunResult r = run(beta, radius, 1.1, 0.23, 2000 * radius * scatter, 20);
         auto* s = r.mutable_summary();
         s->set_a(0.5), s->set_b(0.5), s->set_phi_c(0.7 * scatter);
@@ -126,6 +129,11 @@ TEST(ValidateClaims, RepeatedSeedsAreNotMoreRadiiForTheLawsFit) {
       }
     }
   }
+  ASSERT_EQ(d.first_seed("fig2b").size(), 4u);
+  EXPECT_EQ(d.first_seed("fig2b")[0].summary().flow_rate_mean_beads_per_s(), 2000 * 0.4 * 0.99);
+  const auto fits = d.fits("fig2b");
+  ASSERT_EQ(fits.groups_size(), 2);
+  for (const auto& g : fits.groups()) EXPECT_EQ(g.runs_size(), 2) << g.hopper_angle_deg();
   const ClaimResult r = claim("fig2b.pearson").check(d);
   EXPECT_EQ(r.verdict, Verdict::not_run) << r.value;
 }
