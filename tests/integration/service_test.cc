@@ -2,7 +2,7 @@
 // SQLite file, the CLI and the gRPC API. Each test starts its own server and stops it.
 #include "tests/integration/cluster.h"
 
-#include <regex>
+#include <cstdio>
 
 namespace {
 
@@ -600,12 +600,16 @@ TEST_F(Cluster, ValidateRunsItsPointsAsJobsOnTheServer) {
   ASSERT_EQ(first.status, 0) << first.out;
   const std::string report = file_text(out / "REPORT.md");
   // 15 points with seed 1 (13 distinct runs), then those of the claims not resolved with seed 2.
-  const std::regex counts(
-      "Runs: (\\d+) points \\(15 with seed 1, (\\d+) repeated with further seeds for claims not "
-      "resolved\\), (\\d+) simulated now, (\\d+) taken from siloflowd at ");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(report, m, counts)) << report.substr(0, 600);
-  const int points = std::stoi(m[1]), repeated = std::stoi(m[2]), simulated = std::stoi(m[3]);
+  const auto at = report.find("Runs: ");
+  ASSERT_NE(at, std::string::npos) << report.substr(0, 600);
+  int points = 0, repeated = 0, simulated = 0;
+  ASSERT_EQ(std::sscanf(report.c_str() + at,
+                        "Runs: %d points (15 with seed 1, %d repeated with further seeds for "
+                        "claims not resolved), %d simulated now",
+                        &points, &repeated, &simulated),
+            3)
+      << report.substr(at, 300);
+  EXPECT_NE(report.find("taken from siloflowd at " + address_), std::string::npos);
   EXPECT_EQ(points, 15 + repeated);
   EXPECT_GT(repeated, 0);
   EXPECT_EQ(sql_scalar("SELECT COUNT(*) FROM runs"), std::to_string(simulated));

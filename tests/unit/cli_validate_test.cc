@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -47,13 +48,16 @@ TEST(CliValidate, TinyWritesAWholeReportAndResumesFromItsStore) {
   }
   // 15 points with seed 1, of which two are the same work as another study's; then the points
   // of the claims not resolved again with seed 2 (at tiny some always are: 20-bead blocks).
-  const std::regex counts(
-      "Runs: (\\d+) points \\(15 with seed 1, (\\d+) repeated with further seeds for claims not "
-      "resolved\\), (\\d+) simulated now, (\\d+) taken from the store");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(report, m, counts)) << report.substr(0, 600);
-  const int points = std::stoi(m[1]), repeated = std::stoi(m[2]), simulated = std::stoi(m[3]),
-            taken = std::stoi(m[4]);
+  // Read with sscanf: GCC 12 warns inside std::regex's capture groups at -O1 with sanitizers.
+  const auto at = report.find("Runs: ");
+  ASSERT_NE(at, std::string::npos) << report.substr(0, 600);
+  int points = 0, repeated = 0, simulated = 0, taken = 0;
+  ASSERT_EQ(std::sscanf(report.c_str() + at,
+                        "Runs: %d points (15 with seed 1, %d repeated with further seeds for "
+                        "claims not resolved), %d simulated now, %d taken from the store",
+                        &points, &repeated, &simulated, &taken),
+            4)
+      << report.substr(at, 300);
   EXPECT_EQ(points, 15 + repeated);
   EXPECT_GT(repeated, 0);
   EXPECT_EQ(simulated + taken, points);
