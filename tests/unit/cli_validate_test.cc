@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 
 #include "tests/unit/cli_runner.h"
@@ -19,6 +18,20 @@ namespace fs = std::filesystem;
 std::string file_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// The claim's row of the report's table, ending in a verdict. Plain string search: GCC 12 warns
+// (falsely) inside std::regex's capture groups at -O1 with sanitizers.
+bool has_verdict_row(const std::string& report, const std::string& claim) {
+  const auto start = report.find("\n| " + claim + " |");
+  if (start == std::string::npos) return false;
+  const std::string row = report.substr(start + 1, report.find('\n', start + 1) - start - 1);
+  for (const char* verdict : {"pass", "fail", "not resolved", "not run"}) {
+    const std::string end = std::string("| **") + verdict + "** |";
+    if (row.size() >= end.size() && row.compare(row.size() - end.size(), end.size(), end) == 0)
+      return true;
+  }
+  return false;
 }
 
 TEST(CliValidate, TinyWritesAWholeReportAndResumesFromItsStore) {
@@ -35,9 +48,7 @@ TEST(CliValidate, TinyWritesAWholeReportAndResumesFromItsStore) {
         "fig5.gamma", "fig5.phi_inf", "fig6.gaussian", "fig6.uncorrelated", "fig6.edges",
         "fig7.friction", "fig7.gap", "fig8.mu0", "fig8.moderate", "fig8.high", "naive2d", "peers",
         "width"}) {
-    const std::regex row("\\| " + std::regex_replace(claim, std::regex("\\."), "\\.") +
-                         " \\|.*\\| \\*\\*(pass|fail|not resolved|not run)\\*\\* \\|");
-    EXPECT_TRUE(std::regex_search(report, row)) << claim << " has no row with a verdict";
+    EXPECT_TRUE(has_verdict_row(report, claim)) << claim << " has no row with a verdict";
   }
   for (const char* section : {"## Fig. 2b and 5", "## Fig. 6", "## Figs. 7 and 8", "## The naive"})
     EXPECT_NE(report.find(section), std::string::npos) << section;
@@ -48,7 +59,6 @@ TEST(CliValidate, TinyWritesAWholeReportAndResumesFromItsStore) {
   }
   // 15 points with seed 1, of which two are the same work as another study's; then the points
   // of the claims not resolved again with seed 2 (at tiny some always are: 20-bead blocks).
-  // Read with sscanf: GCC 12 warns inside std::regex's capture groups at -O1 with sanitizers.
   const auto at = report.find("Runs: ");
   ASSERT_NE(at, std::string::npos) << report.substr(0, 600);
   int points = 0, repeated = 0, simulated = 0, taken = 0;
