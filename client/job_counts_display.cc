@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include "client/progress_display.h"
 #include "storage/job_state.h"
 
 namespace siloflow::cli {
@@ -42,10 +43,8 @@ void JobCountsDisplay::show(const JobCounts& c) {
               {"failed_cancelled_clogged", c.unsuccessful}});
     std::fprintf(out_, "%s\n", j.dump().c_str());
   } else if (terminal_) {
-    const int width = 20, filled = c.total > 0 ? width * c.done / c.total : 0;
-    std::fprintf(out_, "\r\033[K[%s%s] %s",
-                 std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), line);
+    const std::string bar = progress_bar(c.total > 0 ? kProgressBarWidth * c.done / c.total : 0);
+    std::fprintf(out_, "\r\033[K%s %s", bar.c_str(), line);
     line_open_ = true;
   } else {
     std::fprintf(out_, "%s\n", line);

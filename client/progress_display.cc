@@ -7,6 +7,12 @@
 
 namespace siloflow::cli {
 
+std::string progress_bar(int filled) {
+  filled = std::clamp(filled, 0, kProgressBarWidth);
+  return "[" + std::string(static_cast<std::size_t>(filled), '#') +
+         std::string(static_cast<std::size_t>(kProgressBarWidth - filled), '.') + "]";
+}
+
 ProgressDisplay::ProgressDisplay(std::FILE* out, bool enabled)
     : out_(out), enabled_(enabled), terminal_(isatty(fileno(out)) != 0) {}
 
@@ -43,9 +49,7 @@ void ProgressDisplay::on_progress(const protocol::Progress& p) {
     const double f = p.phase == protocol::Phase::kSettling
                          ? fraction
                          : static_cast<double>(p.blocks_measured) / p.blocks_wanted;
-    const int width = 20, filled = static_cast<int>(f * width + 0.5);
-    std::string bar = "[" + std::string(static_cast<std::size_t>(filled), '#') +
-                      std::string(static_cast<std::size_t>(width - filled), '.') + "]";
+    const std::string bar = progress_bar(static_cast<int>(f * kProgressBarWidth + 0.5));
     std::fprintf(out_, "\r\033[K%s %s", bar.c_str(), line);
     line_open_ = true;
   } else {

@@ -4,10 +4,15 @@
 
 #include <chrono>
 #include <cstdio>
+#include <string>
 
 #include "core/protocol/discharge.h"
 
 namespace siloflow::cli {
+
+// "[#####...............]": `filled` of a 20-character bar, the live displays' one bar.
+inline constexpr int kProgressBarWidth = 20;
+std::string progress_bar(int filled);
 
 class ProgressDisplay : public protocol::DischargeObserver {
  public:

@@ -157,9 +157,7 @@ std::vector<SweepPoint> points_at_angle(const std::vector<v1::RunResult>& runs, 
   std::vector<SweepPoint> out;
   for (const auto& r : runs) {
     const SweepPoint p = axes_of(r.summary());
-    if (same_parameter(p.beta_deg, beta) &&
-        std::none_of(out.begin(), out.end(), [&](const SweepPoint& q) { return same_point(p, q); }))
-      out.push_back(p);
+    if (same_parameter(p.beta_deg, beta) && !contains_point(out, p)) out.push_back(p);
   }
   std::sort(out.begin(), out.end(),
             [](const SweepPoint& a, const SweepPoint& b) { return a.radius_cm < b.radius_cm; });

@@ -375,16 +375,14 @@ int write_report(const fs::path& path, const ValidationPlan& plan, std::size_t f
   return counts[1];
 }
 
-// Each study's stored runs, read back from where they went.
-ValidationData read_runs(const PointRuns& runs, RunSource& source) {
-  ValidationData data;
+// Each study's stored runs, read back from where they went, after those `data` holds already.
+void read_runs(const PointRuns& runs, RunSource& source, ValidationData& data) {
   for (const auto& [study, study_ids] : runs.ids) {
     for (const auto& id : study_ids) {
       if (!id) continue;
       if (auto run = source.run(*id)) data.runs[study].push_back(std::move(*run));
     }
   }
-  return data;
 }
 
 // The points of every claim that is not resolved and says which runs would narrow it, again with
@@ -411,7 +409,7 @@ ValidationPlan repeats(const ValidationPlan& plan, const ValidationData& data, s
 // `more`'s runs after `runs`' and its points after `plan`'s, study by study, so that each study's
 // ids stay in the order of its points.
 void append(ValidationPlan& plan, PointRuns& runs, const ValidationPlan& more_plan,
-            const PointRuns& more) {
+            const PointRuns& more, RunSource& source, ValidationData& data) {
   for (const auto& study : more_plan.studies) {
     auto into = std::find_if(plan.studies.begin(), plan.studies.end(),
                              [&](const Study& s) { return s.name == study.name; });
@@ -421,6 +419,7 @@ void append(ValidationPlan& plan, PointRuns& runs, const ValidationPlan& more_pl
     runs.ids[study.name].insert(runs.ids[study.name].end(), ids.begin(), ids.end());
   }
   runs.reused += more.reused, runs.run += more.run, runs.failed += more.failed;
+  read_runs(more, source, data);  // only the new runs: the others are read already
 }
 
 }  // namespace
@@ -442,7 +441,8 @@ int validate_command(const ValidateOptions& o) {
   ValidationPlan executed = plan;  // the plan, then the points repeated with further seeds
   PointRuns runs = run_plan(plan);
   const auto source = open_run_source(where, o.server);
-  ValidationData data = read_runs(runs, *source);
+  ValidationData data;
+  read_runs(runs, *source, data);
   for (int seed = 2; seed <= plan.max_seeds; ++seed) {
     const ValidationPlan again = repeats(plan, data, static_cast<std::uint64_t>(seed));
     if (again.studies.empty()) break;
@@ -450,8 +450,7 @@ int validate_command(const ValidateOptions& o) {
       std::fprintf(stderr, "validate: %zu points again with seed %d, for claims not resolved\n",
                    point_count(again), seed);
     }
-    append(executed, runs, again, run_plan(again));
-    data = read_runs(runs, *source);
+    append(executed, runs, again, run_plan(again), *source, data);
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -106,16 +106,18 @@ bool same_point(const SweepPoint& a, const SweepPoint& b) {
          same_parameter(a.plate_friction, b.plate_friction);
 }
 
+bool contains_point(const std::vector<SweepPoint>& points, const SweepPoint& p) {
+  return std::any_of(points.begin(), points.end(),
+                     [&](const SweepPoint& q) { return same_point(p, q); });
+}
+
 std::vector<ValidationPoint> with_seed(const Study& study, const std::vector<SweepPoint>& points,
                                        std::uint64_t seed) {
   // Matched by the four axes alone: of a study with one point at two widths (width) both would
   // be repeated. No claim asks that of it.
   std::vector<ValidationPoint> out;
   for (const auto& p : study.points) {
-    if (std::none_of(points.begin(), points.end(),
-                     [&](const SweepPoint& q) { return same_point(p.axes, q); })) {
-      continue;
-    }
+    if (!contains_point(points, p.axes)) continue;
     ValidationPoint again = p;
     again.options.seed = seed;
     again.label += ", seed " + std::to_string(seed);

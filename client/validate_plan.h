@@ -27,6 +27,7 @@ struct SweepPoint {
   double beta_deg = 0, radius_cm = 1, gap_over_d = 1.10, plate_friction = 0.23;
 };
 bool same_point(const SweepPoint& a, const SweepPoint& b);
+bool contains_point(const std::vector<SweepPoint>& points, const SweepPoint& p);
 
 struct ValidationPoint {
   RunOptions options;
