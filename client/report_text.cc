@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace siloflow::cli {
 namespace {
@@ -54,6 +55,12 @@ std::string profile_text(const v1::RunReport& r) {
 
 }  // namespace
 
+std::optional<measure::FlowRateDrift> block_rate_drift(const v1::FlowRate& q) {
+  std::vector<double> rates;
+  for (const auto& b : q.blocks()) rates.push_back(b.rate_beads_per_s());
+  return measure::flow_rate_drift(rates);
+}
+
 std::string run_report_text(const v1::RunReport& r) {
   const auto& p = r.parameters();
   std::string out;
@@ -88,6 +95,11 @@ std::string run_report_text(const v1::RunReport& r) {
          "%d%s\n",
          q.mean_beads_per_s(), q.std_beads_per_s(), q.sem_beads_per_s(), q.mass_g_per_s(),
          q.blocks_size(), p.beads_per_block(), q.complete() ? "" : " (incomplete)");
+    if (const auto drift = block_rate_drift(q)) {
+      line(out, "  steady:    %s, the second half of the blocks %+.1f +- %.1f %% on the first\n",
+           measure::is_steady(*drift) ? "yes" : "NO", 100 * drift->relative,
+           100 * drift->relative_error);
+    }
   } else {
     line(out, "  flow rate: no block measured\n");
   }

@@ -1,8 +1,11 @@
 #include "core/measure/flow_rate_probe.h"
 
+#include "core/measure/flow_rate_drift.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace siloflow {
 namespace {
@@ -49,5 +52,64 @@ TEST(FlowRateProbe, RefusesNonsenseSettings) {
   EXPECT_THROW(measure::FlowRateProbe({80, 5, 0}, 1.0), std::invalid_argument);
 }
 
+// A flow still speeding up through its 32 blocks, as the first quick validation's large orifices
+// were (docs/validation.md): Q_i rising linearly from 20000 to 30000 beads/s.
+TEST(FlowRateDrift, AFlowStillSpeedingUpIsNotSteady) {
+  std::vector<double> q;
+  for (int i = 0; i < 32; ++i) q.push_back(20000 + 10000 * i / 31.0);
+  const auto d = measure::flow_rate_drift(q);
+  ASSERT_TRUE(d.has_value());
+  // The halves' means are the ramp at blocks 7.5 and 23.5.
+  const double early = 20000 + 10000 * 7.5 / 31, late = 20000 + 10000 * 23.5 / 31;
+  EXPECT_NEAR(d->early_beads_per_s, early, 1e-9);
+  EXPECT_NEAR(d->late_beads_per_s, late, 1e-9);
+  EXPECT_NEAR(d->relative, late / early - 1, 1e-12);  // +23.0 %
+  EXPECT_FALSE(measure::is_steady(*d));
+}
+
+TEST(FlowRateDrift, AFlowSlowingDownIsNotSteadyEither) {
+  std::vector<double> q;
+  for (int i = 0; i < 16; ++i) q.push_back(i < 8 ? 7000.0 + (i % 2) * 50 : 6000.0 + (i % 2) * 50);
+  const auto d = measure::flow_rate_drift(q);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NEAR(d->relative, 6025.0 / 7025.0 - 1, 1e-12);  // −14 %
+  EXPECT_FALSE(measure::is_steady(*d));
+}
+
+TEST(FlowRateDrift, NoiseWithoutATrendIsSteady) {
+  // ±5 % about 7000 beads/s, alternating: the halves have the same mean.
+  std::vector<double> q;
+  for (int i = 0; i < 64; ++i) q.push_back(i % 2 ? 7350.0 : 6650.0);
+  const auto d = measure::flow_rate_drift(q);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NEAR(d->relative, 0.0, 1e-12);
+  EXPECT_TRUE(measure::is_steady(*d));
+}
+
+TEST(FlowRateDrift, ALargeDriftWithinItsNoiseIsNotCalledUnsteady) {
+  // Eight blocks: 1000, 1400, 1000, 1400, then 1300, 1500, 1300, 1500: +17 % between the halves.
+  // Each half's standard error is its spread / √4 (115.5 and 57.7 beads/s), so the drift's is
+  // √((57.7 / 1200)² + (1400 / 1200 · 115.5 / 1200)²) = 12.2 %: not resolved at 2σ.
+  const auto d = measure::flow_rate_drift({1000, 1400, 1000, 1400, 1300, 1500, 1300, 1500});
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NEAR(d->relative, 1400.0 / 1200.0 - 1, 1e-12);
+  EXPECT_NEAR(d->relative_error, 0.1222, 1e-3);
+  EXPECT_TRUE(measure::is_steady(*d));
+}
+
+TEST(FlowRateDrift, AnOddBlockCountLeavesTheMiddleOneOut) {
+  const auto d = measure::flow_rate_drift({100, 110, 100, 110, 5000, 120, 130, 120, 130});
+  ASSERT_TRUE(d.has_value());
+  EXPECT_DOUBLE_EQ(d->early_beads_per_s, 105.0);
+  EXPECT_DOUBLE_EQ(d->late_beads_per_s, 125.0);
+}
+
+TEST(FlowRateDrift, TooFewBlocksOrRatesThatAreNotFiniteGiveNone) {
+  EXPECT_FALSE(measure::flow_rate_drift({100, 110, 120, 130, 140, 150, 160}).has_value());
+  EXPECT_FALSE(measure::flow_rate_drift({}).has_value());
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(measure::flow_rate_drift({100, 110, 100, 110, 120, inf, 120, 130}).has_value());
+  EXPECT_FALSE(measure::flow_rate_drift({0, 0, 0, 0, 100, 100, 100, 100}).has_value());
+}
 }  // namespace
 }  // namespace siloflow
