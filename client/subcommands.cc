@@ -285,7 +285,7 @@ Subcommand add_validate(CLI::App& parser) {
   CLI::App* c = parser.add_subcommand(
       "validate", "Run the sweeps behind the paper's figures and write a report of its claims");
   c->add_option("--scale", o->scale,
-                "tiny (minutes: the pipeline only), quick (hours: the physics in narrowed silos) "
+                "tiny (minutes: the pipeline only), quick (hours: the physics in narrower silos) "
                 "or paper (the paper's system: for a cluster)")
       ->check(CLI::IsMember({"tiny", "quick", "paper"}))
       ->capture_default_str();
@@ -301,6 +301,10 @@ Subcommand add_validate(CLI::App& parser) {
                 "Threads of the engine, when run here (default: all cores)")
       ->check(CLI::Range(1, 1024));
   c->add_flag("--quiet", o->quiet, "No progress display on stderr");
+  c->add_flag("--report-only", o->report_only,
+              "Simulate nothing: write the report from the runs the local store holds (an "
+              "interim report of a validation still under way)")
+      ->group("Store");
   c->footer(
       "Runs on the lab's server when one is configured (each point a job), else here.\n"
       "Example: siloflow validate --scale tiny --out validation");

@@ -30,10 +30,6 @@ std::string number(double v, const char* format = "%.4g") {
   return out;
 }
 
-SweepPoint axes_of(const v1::RunSummary& s) {
-  return {s.hopper_angle_deg(), s.orifice_radius_cm(), s.gap_over_d(), s.plate_friction()};
-}
-
 std::optional<Measure> flow_rate(const v1::RunResult* r) {
   if (!r || !r->summary().has_flow_rate_mean_beads_per_s() ||
       !r->summary().has_flow_rate_sem_beads_per_s()) {
@@ -381,7 +377,7 @@ ClaimResult naive_overestimates(const ValidationData& d) {
 ClaimResult against_peers(const ValidationData& d) {
   const auto& runs = d.study("peers");
   const auto q = runs.empty() ? std::nullopt : flow_rate(&runs.front());
-  if (!q) return {"the standard case is not run at this scale", Verdict::not_run};
+  if (!q) return {"no run of the standard case", Verdict::not_run};
   std::vector<Verdict> parts;
   std::string value = "Q = " + text(*q, "%.0f");
   for (const auto& [name, peer] :
@@ -413,11 +409,17 @@ ClaimResult width_leaves_q(const ValidationData& d) {
              "°: Q(2 W) − Q(W) = " + text(diff, "%+.0f") + " beads/s";
     parts.push_back(std::abs(diff.value) <= 2 * diff.error ? Verdict::pass : Verdict::fail);
   }
-  if (parts.empty()) return {"run at the quick scale only", Verdict::not_run};
+  if (parts.empty()) {
+    return {"no angle has runs at both widths", Verdict::not_run};
+  }
   return {value, combined(parts)};
 }
 
 }  // namespace
+
+SweepPoint axes_of(const v1::RunSummary& s) {
+  return {s.hopper_angle_deg(), s.orifice_radius_cm(), s.gap_over_d(), s.plate_friction()};
+}
 
 const char* to_string(Verdict v) {
   switch (v) {
@@ -509,7 +511,7 @@ const std::vector<Claim>& validation_claims() {
        "Q(ε = d, μ_w = 0) above Q(ε = 1.10 d, μ_w = 0.23), resolved at 2σ", naive_overestimates},
       {"peers", "peers", "LAMMPS 6996 ± 100 and LIGGGHTS 6984 ± 115 beads/s on the standard case",
        "siloflow's Q within 2σ (the combined s.e.m.) of each", against_peers},
-      {"width", "width", "(quick scale) the narrowed silo leaves Q unaffected",
+      {"width", "width", "(quick scale) the narrower silo leaves Q unaffected",
        "Q at 2 W within 2σ of Q at W, for the flat silo and for β = 30°", width_leaves_q},
   };
   return claims;

@@ -37,6 +37,9 @@ struct ValidationData {
   v1::FitResponse fits(const std::string& name) const;
 };
 
+// A stored run's point of a sweep.
+SweepPoint axes_of(const v1::RunSummary& summary);
+
 // Whether a group's fit gives the law Eq. 6 to correlate with: γ and φ_∞, over 3 radii or more.
 bool law_is_fitted(const v1::FitGroup& group);
 

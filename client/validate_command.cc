@@ -15,6 +15,7 @@
 #include "client/job_counts_display.h"
 #include "client/progress_display.h"
 #include "client/remote.h"
+#include "client/report_text.h"
 #include "client/run_command.h"
 #include "client/run_source.h"
 #include "client/units.h"
@@ -56,11 +57,15 @@ class FigureRuns : public RunSource {
   std::vector<v1::RunResult> runs_;
 };
 
-// Each point's run (nullopt: it failed), by study, and how they were had.
+// Each point's run (nullopt: it failed, or with --report-only was not run), by study, and how
+// they were had.
 struct PointRuns {
   std::map<std::string, std::vector<std::optional<std::int64_t>>> ids;
-  int reused = 0, run = 0, failed = 0;
+  int reused = 0, run = 0, failed = 0, not_run = 0;
   std::string where;  // "the store FILE" or "siloflowd at HOST:PORT"
+  // What a point without a run is, in the runs tables: with --report-only a point whose
+  // simulation failed before is not in the store either.
+  const char* missing_run_text = "the simulation failed";
 };
 
 std::string count_of(std::size_t done, std::size_t total, const std::string& study) {
@@ -83,6 +88,7 @@ PointRuns run_here(const ValidationPlan& plan, const ValidateOptions& o, const s
   }
   PointRuns out;
   out.where = "the store " + store->path();
+  if (o.report_only) out.missing_run_text = "no run in the store yet";
   std::size_t done = 0;
   const std::size_t total = point_count(plan);
   for (const auto& study : plan.studies) {
@@ -93,6 +99,11 @@ PointRuns run_here(const ValidationPlan& plan, const ValidateOptions& o, const s
       if (const auto id = store->newest_run_with_key(key)) {
         ++out.reused;
         out.ids[study.name].push_back(id);
+        continue;
+      }
+      if (o.report_only) {
+        ++out.not_run;
+        out.ids[study.name].push_back(std::nullopt);
         continue;
       }
       if (!o.quiet) std::fprintf(stderr, "validate: %s: %s\n", where.c_str(), point.label.c_str());
@@ -255,18 +266,70 @@ std::string optional_number(bool has, double v, const char* format) {
   return text;
 }
 
+// A run's drift between the halves of its blocks, in per cent; bold when it was not steady.
+std::string drift_cell(const v1::RunResult& run) {
+  const auto d = block_rate_drift(run.report().flow_rate());
+  if (!d) return "—";
+  char text[48];
+  std::snprintf(text, sizeof text, "%+.1f ± %.1f", 100 * d->relative, 100 * d->relative_error);
+  return measure::is_steady(*d) ? text : std::string("**") + text + "**";
+}
+
+// Every run of the validation once (two studies may share a run), in the studies' order.
+std::vector<const v1::RunResult*> distinct_runs(const ValidationData& data) {
+  std::set<std::int64_t> seen;
+  std::vector<const v1::RunResult*> out;
+  for (const auto& [study, runs] : data.runs) {
+    for (const auto& r : runs) {
+      if (seen.insert(r.summary().run_id()).second) out.push_back(&r);
+    }
+  }
+  return out;
+}
+
+// The runs still speeding up or slowing down during their blocks: their Q is not the
+// steady-state mean the paper's claims are about.
+void write_steadiness(std::ostream& md, const ValidationData& data) {
+  std::size_t checked = 0;
+  std::vector<std::string> unsteady;
+  for (const v1::RunResult* r : distinct_runs(data)) {
+    const auto d = block_rate_drift(r->report().flow_rate());
+    if (!d) continue;
+    ++checked;
+    if (measure::is_steady(*d)) continue;
+    const auto& s = r->summary();
+    char text[200];
+    std::snprintf(text, sizeof text, "run %lld (%s, W = %g cm, seed %llu): %+.1f ± %.1f %%",
+                  static_cast<long long>(s.run_id()), point_label(axes_of(s)).c_str(), s.width_cm(),
+                  static_cast<unsigned long long>(s.seed()), 100 * d->relative,
+                  100 * d->relative_error);
+    unsteady.push_back(text);
+  }
+  md << "\n## Steady flow\n\nQ is a steady-state mean. A run whose second half of blocks "
+        "differs from its first by more than "
+     << 100 * measure::kSteadyDriftLimit
+     << " %, resolved at 2σ, was still changing while it was measured, and its Q is neither the "
+        "start's nor the steady value (docs/model.md, \"Steady flow\"). "
+     << "The runs tables' drift column gives each run's second half against its first, bold "
+        "where it was not steady. Of the "
+     << checked << " runs with " << 2 * measure::kDriftBlocksPerHalf << " blocks or more, "
+     << unsteady.size() << " were not steady" << (unsteady.empty() ? "." : ":") << "\n\n";
+  for (const auto& u : unsteady) md << "- " << u << "\n";
+}
+
 void write_runs_table(std::ostream& md, const Study& study,
                       const std::vector<std::optional<std::int64_t>>& ids,
-                      const std::vector<v1::RunResult>& runs) {
-  md << "| point | run | ended | Q (beads/s) | a | b | φ_c | v_c (cm/s) | wall time (s) |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+                      const std::vector<v1::RunResult>& runs, const char* missing_run_text) {
+  md << "| point | run | ended | Q (beads/s) | drift (%) | a | b | φ_c | v_c (cm/s) | wall time "
+        "(s) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < study.points.size(); ++i) {
     const auto run = std::find_if(runs.begin(), runs.end(), [&](const v1::RunResult& r) {
       return ids[i] && r.summary().run_id() == *ids[i];
     });
     if (run == runs.end()) {
       md << "| " << study.points[i].label << " | — | "
-         << (ids[i] ? "not found in the store" : "the simulation failed") << " | | | | | | |\n";
+         << (ids[i] ? "not found in the store" : missing_run_text) << " | | | | | | | |\n";
       continue;
     }
     const auto& s = run->summary();
@@ -276,7 +339,7 @@ void write_runs_table(std::ostream& md, const Study& study,
        << (s.has_flow_rate_sem_beads_per_s()
                ? " ± " + optional_number(true, s.flow_rate_sem_beads_per_s(), "%.0f")
                : "")
-       << " | " << optional_number(s.has_a(), s.a(), "%.3f") << " | "
+       << " | " << drift_cell(*run) << " | " << optional_number(s.has_a(), s.a(), "%.3f") << " | "
        << optional_number(s.has_b(), s.b(), "%.3f") << " | "
        << optional_number(s.has_phi_c(), s.phi_c(), "%.3f") << " | "
        << optional_number(s.has_v_c_cm_s(), s.v_c_cm_s(), "%.1f") << " | "
@@ -311,13 +374,8 @@ void write_fit_table(std::ostream& md, const v1::FitResponse& fits) {
 // The wall time of the runs' own simulations, each counted once (two studies may share a run),
 // wherever and whenever it ran: a validation resumed over several sittings took this long.
 double simulation_wall_time_s(const ValidationData& data) {
-  std::set<std::int64_t> counted;
   double total = 0;
-  for (const auto& [study, runs] : data.runs) {
-    for (const auto& r : runs) {
-      if (counted.insert(r.summary().run_id()).second) total += r.report().wall_time_s();
-    }
-  }
+  for (const v1::RunResult* r : distinct_runs(data)) total += r->report().wall_time_s();
   return total;
 }
 
@@ -333,13 +391,20 @@ int write_report(const fs::path& path, const ValidationPlan& plan, std::size_t f
      << "`, engine " << SILOFLOW_ENGINE_VERSION << ". Runs: " << point_count(plan) << " points ("
      << first_seed_points << " with seed 1, " << repeated
      << " repeated with further seeds for claims not resolved), " << runs.run << " simulated now, "
-     << runs.reused << " taken from " << runs.where << ", " << runs.failed << " failed; "
-     << static_cast<long>(wall_s) << " s of wall time for this command, and "
+     << runs.reused << " taken from " << runs.where << ", " << runs.failed << " failed"
+     << (runs.not_run > 0 ? ", " + std::to_string(runs.not_run) + " not run yet (--report-only)"
+                          : std::string())
+     << "; " << static_cast<long>(wall_s) << " s of wall time for this command, and "
      << static_cast<long>(simulation_wall_time_s(data))
      << " s for the runs' simulations, each counted once wherever and whenever it ran.\n\n"
      << plan.note << "\n\n";
   if (!plan.meaningful)
     md << "**Not meaningful:** the verdicts below test the pipeline, not the physics.\n\n";
+  if (runs.not_run > 0) {
+    md << "**Interim:** " << runs.not_run
+       << " points have no run yet. A claim with none of its runs is not run; one with some "
+          "gives its verdict on those, which may change.\n\n";
+  }
   md << "The claims are those of docs/validation.md, each with its tolerance stated in the code "
         "before any run (client/validate_claims.cc). Uncertainties are one standard error; a "
         "difference or a trend is resolved when it is more than 2σ from zero.\n\n"
@@ -355,6 +420,7 @@ int write_report(const fs::path& path, const ValidationPlan& plan, std::size_t f
   md << "\n"
      << counts[0] << " pass, " << counts[1] << " fail, " << counts[2] << " not resolved, "
      << counts[3] << " not run.\n";
+  write_steadiness(md, data);
   for (const auto& study : plan.studies) {
     md << "\n## " << study.title << "\n\n";
     for (const auto& f : figures) {
@@ -366,7 +432,8 @@ int write_report(const fs::path& path, const ValidationPlan& plan, std::size_t f
       }
     }
     if (study.name == "fig2b") write_fit_table(md, data.fits(study.name));
-    write_runs_table(md, study, runs.ids.at(study.name), data.study(study.name));
+    write_runs_table(md, study, runs.ids.at(study.name), data.study(study.name),
+                     runs.missing_run_text);
   }
   if (!quiet) {
     std::fprintf(stderr, "validate: %d pass, %d fail, %d not resolved, %d not run; wrote %s\n",
@@ -419,6 +486,7 @@ void append(ValidationPlan& plan, PointRuns& runs, const ValidationPlan& more_pl
     runs.ids[study.name].insert(runs.ids[study.name].end(), ids.begin(), ids.end());
   }
   runs.reused += more.reused, runs.run += more.run, runs.failed += more.failed;
+  runs.not_run += more.not_run;
   read_runs(more, source, data);  // only the new runs: the others are read already
 }
 
@@ -427,12 +495,21 @@ void append(ValidationPlan& plan, PointRuns& runs, const ValidationPlan& more_pl
 int validate_command(const ValidateOptions& o) {
   const ValidationPlan plan = validation_plan(parse_validation_scale(o.scale));
   const fs::path dir(o.out);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw UsageError("--out: cannot create " + o.out + ": " + ec.message());
   QueryOptions where;  // where the runs are read back from: the server, or the local store
   where.db = o.db.empty() ? (dir / "runs.sqlite").string() : o.db;
   const bool on_server = o.server.configured() && !o.local && o.db.empty();
+  if (on_server && o.report_only) {
+    throw UsageError(
+        "--report-only reads a local store, and a server is configured: add --local (the "
+        "report folder's runs.sqlite) or --db FILE");
+  }
+  if (o.report_only && !fs::exists(where.db)) {
+    throw UsageError("--report-only: no store at " + where.db +
+                     " (the validation's runs go there; --db names another)");
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw UsageError("--out: cannot create " + o.out + ": " + ec.message());
   if (on_server) where.db.clear();
   const auto started = std::chrono::steady_clock::now();
   auto run_plan = [&](const ValidationPlan& p) {
@@ -443,7 +520,9 @@ int validate_command(const ValidateOptions& o) {
   const auto source = open_run_source(where, o.server);
   ValidationData data;
   read_runs(runs, *source, data);
-  for (int seed = 2; seed <= plan.max_seeds; ++seed) {
+  // An interim report goes no further than the runs the validation has decided on: the seeds of
+  // round k + 1 follow from round k's verdicts, which need all of its points.
+  for (int seed = 2; seed <= plan.max_seeds && runs.not_run == 0; ++seed) {
     const ValidationPlan again = repeats(plan, data, static_cast<std::uint64_t>(seed));
     if (again.studies.empty()) break;
     if (!o.quiet) {
@@ -458,7 +537,8 @@ int validate_command(const ValidateOptions& o) {
   const auto figures = draw_figures(data, dir);
   const int failed = write_report(dir / "REPORT.md", executed, point_count(plan), runs, data,
                                   figures, wall_s, o.quiet);
-  return plan.meaningful && failed > 0 ? 1 : 0;
+  // An interim report's verdicts are not the validation's: its exit status is 0 whatever they are.
+  return plan.meaningful && failed > 0 && runs.not_run == 0 ? 1 : 0;
 }
 
 }  // namespace siloflow::cli

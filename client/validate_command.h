@@ -20,10 +20,15 @@ struct ValidateOptions {
   bool local = false;
   int threads = 1;  // of the engine, when run here
   bool quiet = false;
+  // Write the report from the runs the local store holds, simulating nothing: an interim report
+  // of a validation that is still running, or was stopped. The points without a run are listed
+  // as not run yet.
+  bool report_only = false;
 };
 
 // 0 when the report is written and no claim failed (at tiny, whatever the verdicts); 1 when a
-// claim failed; throws UsageError for a bad scale or a folder or store that cannot be written.
+// claim failed (0 for an interim report); throws UsageError for a bad scale, a folder or store
+// that cannot be written, or --report-only with a server to run on or without a store.
 int validate_command(const ValidateOptions& options);
 
 }  // namespace siloflow::cli

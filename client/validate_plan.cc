@@ -22,11 +22,25 @@ std::string number(double v, const char* unit = "") {
   return text;
 }
 
-std::string label(const SweepPoint& a) {
-  char text[128];
-  std::snprintf(text, sizeof text, "β = %g°, R = %g cm, ε = %.2f d, μ_w = %g", a.beta_deg,
-                a.radius_cm, a.gap_over_d, a.plate_friction);
-  return text;
+// The transient the quick and paper points skip before their blocks (docs/validation.md,
+// "Transient"): about 0.15 s of flow. The first quick validation skipped the default 5 blocks and
+// found the flow through R > 1.2 cm still speeding up during its blocks (its second half against
+// its first: +5 % at R = 1.5 cm, +8 to +19 % at 2.1 and 2.4 cm). Runs with no block skipped became
+// steady about 0.1 s after the opening at R = 2.05 cm (W = 10.5 cm) and 0.12 s after it at
+// R = 1.2 cm (W = 12 and 24 cm), and some then drifted by a few per cent over the next 0.3 s as
+// reinjected beads replaced the lattice. A transient of one duration keeps every point's blocks
+// at the same age of the flow, early as the paper's (64 blocks in under a second). In blocks it
+// takes Q from R^{3/2} and the flat silo's 9900 beads/s at R = 1.2 cm: 7 blocks at R = 0.6 cm,
+// 53 at 2.4 cm.
+constexpr double kTransientS = 0.15;
+constexpr double kReferenceRadiusCm = 1.2;
+constexpr double kReferenceFlowRateBeadsPerS = 9900;  // flat, at kReferenceRadiusCm
+
+int transient_blocks(double radius_cm, int beads_per_block) {
+  const double q_estimate_beads_per_s =
+      kReferenceFlowRateBeadsPerS * std::pow(radius_cm / kReferenceRadiusCm, 1.5);
+  return std::max(
+      5, static_cast<int>(std::ceil(kTransientS * q_estimate_beads_per_s / beads_per_block)));
 }
 
 // The silo of a scale around one point: `base` is the scale's run, sized here when the width
@@ -41,23 +55,27 @@ class PointMaker {
     o.gap = number(a.gap_over_d, "d");
     o.wall_friction = number(a.plate_friction);
     std::string extra;
+    if (scale_ != ValidationScale::tiny) {
+      o.skip_blocks = transient_blocks(a.radius_cm, o.block_size);
+    }
     if (scale_ == ValidationScale::quick) {
-      // The narrowest silo that leaves Q unaffected, after Mankoc et al. (2007): W > 2.5 D and
-      // W > D + 30 d, rounded up to 0.5 cm; filled to W (at least 8 cm) and reinjected, so the
-      // head stays above the orifice for the whole measurement. The paper's own bed is shallower
-      // than that (1.2 x 10^5 beads in 40 cm fill some 27 cm, H = 0.68 W): a head above W is in
-      // the range where Q no longer depends on it, and a third fewer beads than 1.5 W.
+      // Twice the narrowest silo of Mankoc et al. (2007), W > 2.5 D and W > D + 30 d (rounded
+      // up to 0.5 cm): at that width itself Q came out 9 % low at R = 1.2 cm (flat; 5 % at
+      // β = 30°) against twice it (docs/validation.md, "Width"). Filled to half its width (at
+      // least 6 cm) and reinjected, so the head stays above the orifice for the whole
+      // measurement. The paper's own bed is 0.68 W deep (1.2 x 10^5 beads in 40 cm); at
+      // W = 12 cm and R = 1.2 cm a bed of W/2 gave the Q of one of W.
       const double d_cm = 2 * a.radius_cm;
-      const double w =
-          width_factor * std::ceil(2 * std::max(2.5 * d_cm, d_cm + 30 * kBeadDiameterCm)) / 2;
-      const double height = std::max(w, 8.0);
+      const double narrowest = std::ceil(2 * std::max(2.5 * d_cm, d_cm + 30 * kBeadDiameterCm)) / 2;
+      const double w = width_factor * 2 * narrowest;
+      const double height = std::max(w / 2, 6.0);
       // A hexagonal monolayer holds one bead per (√3/2) d²; 95 % of it, for the lattice's edges.
       o.beads = static_cast<std::int64_t>(0.95 * w * height /
                                           (std::sqrt(3.0) / 2 * kBeadDiameterCm * kBeadDiameterCm));
       o.width = number(w, "cm");
       if (width_factor != 1.0) extra = ", W = " + number(w, " cm");
     }
-    return {o, label(a) + extra, a};
+    return {o, point_label(a) + extra, a};
   }
 
  private:
@@ -95,6 +113,13 @@ ValidationPoint standard_case() {
 }
 
 }  // namespace
+
+std::string point_label(const SweepPoint& a) {
+  char text[128];
+  std::snprintf(text, sizeof text, "β = %g°, R = %g cm, ε = %.2f d, μ_w = %g", a.beta_deg,
+                a.radius_cm, a.gap_over_d, a.plate_friction);
+  return text;
+}
 
 bool same_parameter(double a, double b) {
   return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b));
@@ -151,8 +176,14 @@ ValidationPlan validation_plan(ValidationScale scale) {
   const std::vector<double> radii = tiny ? std::vector<double>{0.4, 0.5} : kRadiiCm;
   const double fig6_radius = tiny ? 0.5 : 1.95;
   const double fig7_radius = tiny ? 0.5 : 2.05;
-  const auto gaps = tiny ? std::vector<double>{1.05, 1.20} : kGapsOverD;
-  const auto frictions = tiny ? std::vector<double>{0.0, 0.4, 0.8} : kPlateFrictions;
+  // The quick scale's silos are twice as wide as first planned (PointMaker): it runs Figs. 7
+  // and 8 at the three frictions whose profiles Fig. 8 shows, and three gaps, to stay within a
+  // few hours. The paper scale runs the paper's grid.
+  const bool quick = scale == ValidationScale::quick;
+  const auto gaps = tiny    ? std::vector<double>{1.05, 1.20}
+                    : quick ? std::vector<double>{1.05, 1.15, 1.30}
+                            : kGapsOverD;
+  const auto frictions = tiny || quick ? std::vector<double>{0.0, 0.4, 0.8} : kPlateFrictions;
 
   // Tiny repeats once, so that the pipeline's repeats are tested too.
   ValidationPlan plan{scale, !tiny, "", {}, tiny ? 2 : 3};
@@ -169,10 +200,9 @@ ValidationPlan validation_plan(ValidationScale scale) {
   Study naive{"naive2d", "The naive 2-D limit (ε = d, μ_w = 0) against ε = 1.10 d, μ_w = 0.23", {}};
   naive.points.push_back(point({0, fig7_radius, 1.0, 0.0}));
   naive.points.push_back(point({0, fig7_radius, 1.10, 0.23}));
-  plan.studies = {q_of_r, fluctuations, confinement, naive};
-
   if (scale == ValidationScale::quick) {
-    // A hopper too: narrowed with its silo, it is truncated (validate_claims.cc, width).
+    // A hopper too: narrowed with its silo, it is truncated (validate_claims.cc, width). First,
+    // as it says whether the scale's silos are wide enough for the rest.
     Study width{
         "width", "The quick scale's silo width: a flat and a hopper point at W and 2 W", {}};
     for (double beta : {0.0, 30.0}) {
@@ -181,6 +211,7 @@ ValidationPlan validation_plan(ValidationScale scale) {
     }
     plan.studies.push_back(width);
   }
+  for (const Study& s : {q_of_r, fluctuations, confinement, naive}) plan.studies.push_back(s);
   if (!tiny) plan.studies.push_back({"peers", "The peers' standard case", {standard_case()}});
 
   switch (scale) {
@@ -191,11 +222,15 @@ ValidationPlan validation_plan(ValidationScale scale) {
       break;
     case ValidationScale::quick:
       plan.note =
-          "quick: the paper's physics in the narrowest silo that leaves Q unaffected (W > 2.5 D "
-          "and W > D + 30 d, after Mankoc et al. 2007), reinjected, 32 blocks of 80 beads.";
+          "quick: the paper's physics in silos of twice the narrowest width of Mankoc et al. "
+          "(2007), W = 2 max(2.5 D, D + 30 d), filled to W/2 (at least 6 cm) and reinjected; "
+          "about 0.15 s of flow skipped (7 to 53 blocks of 80 beads), 32 blocks measured; Figs. 7 "
+          "and 8 at μ_w ∈ {0, 0.4, 0.8} × ε ∈ {1.05, 1.15, 1.30} d.";
       break;
     case ValidationScale::paper:
-      plan.note = "paper: the paper's system, W = 40 cm and 1.2 x 10^5 beads, 64 blocks of 80.";
+      plan.note =
+          "paper: the paper's system, W = 40 cm and 1.2 x 10^5 beads; about 0.15 s of flow "
+          "skipped (7 to 53 blocks of 80 beads), 64 blocks measured.";
       break;
   }
   return plan;

@@ -28,10 +28,12 @@ struct SweepPoint {
 };
 bool same_point(const SweepPoint& a, const SweepPoint& b);
 bool contains_point(const std::vector<SweepPoint>& points, const SweepPoint& p);
+// "β = 30°, R = 1.95 cm, ε = 1.10 d, μ_w = 0.23"
+std::string point_label(const SweepPoint& point);
 
 struct ValidationPoint {
   RunOptions options;
-  std::string label;  // "β = 30°, R = 1.95 cm, ε = 1.10 d, μ_w = 0.23"
+  std::string label;  // point_label, and what else tells it from its study's other points
   SweepPoint axes;
 };
 

@@ -50,7 +50,8 @@ TEST(CliValidate, TinyWritesAWholeReportAndResumesFromItsStore) {
         "width"}) {
     EXPECT_TRUE(has_verdict_row(report, claim)) << claim << " has no row with a verdict";
   }
-  for (const char* section : {"## Fig. 2b and 5", "## Fig. 6", "## Figs. 7 and 8", "## The naive"})
+  for (const char* section :
+       {"## Steady flow", "## Fig. 2b and 5", "## Fig. 6", "## Figs. 7 and 8", "## The naive"})
     EXPECT_NE(report.find(section), std::string::npos) << section;
   for (const char* png : {"fig2b-flow-rate.png", "fig5-centre.png", "fig6-fluctuations.png",
                           "fig7-wall-friction.png", "fig8-profiles-mu0.png"}) {
@@ -87,6 +88,38 @@ TEST(CliValidate, TinyWritesAWholeReportAndResumesFromItsStore) {
                   std::to_string(points) + " taken from the store"),
       std::string::npos)
       << second.substr(0, 600);
+
+  // --report-only simulates nothing: over the whole store it writes the same report, repeats
+  // included; from a store with no runs, every point is not run yet and every claim not run;
+  // without a store it refuses.
+  const auto whole = siloflow::testing::run_siloflow(args + " --report-only");
+  ASSERT_EQ(whole.status, 0) << whole.out;
+  const std::string same = file_text(dir / "REPORT.md");
+  EXPECT_NE(
+      same.find(std::to_string(points) + " points (15 with seed 1, " + std::to_string(repeated) +
+                " repeated with further seeds for claims not resolved), 0 simulated now, " +
+                std::to_string(points) + " taken from the store"),
+      std::string::npos)
+      << same.substr(0, 600);
+  EXPECT_EQ(same.find("**Interim:**"), std::string::npos);
+  const fs::path empty = dir / "empty.sqlite";
+  std::ofstream(empty).close();  // an empty file is an empty SQLite database
+  const auto interim =
+      siloflow::testing::run_siloflow("validate --scale tiny --quiet --report-only --out " +
+                                      (dir / "interim").string() + " --db " + empty.string());
+  ASSERT_EQ(interim.status, 0) << interim.out;
+  const std::string partial = file_text(dir / "interim" / "REPORT.md");
+  EXPECT_NE(partial.find("0 simulated now, 0 taken from the store " + empty.string() +
+                         ", 0 failed, 15 not run yet (--report-only)"),
+            std::string::npos)
+      << partial.substr(0, 600);
+  EXPECT_NE(partial.find("| no run in the store yet |"), std::string::npos);
+  EXPECT_NE(partial.find("**Interim:** 15 points have no run yet."), std::string::npos);
+  EXPECT_NE(partial.find("0 pass, 0 fail, 0 not resolved, 17 not run."), std::string::npos);
+  const auto refused = siloflow::testing::run_siloflow(
+      "validate --scale tiny --quiet --report-only --out " + (dir / "nothing").string());
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.out.find("--report-only: no store at"), std::string::npos) << refused.out;
   fs::remove_all(dir);
 }
 

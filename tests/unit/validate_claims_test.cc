@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "client/units.h"
@@ -138,15 +139,22 @@ TEST(ValidateClaims, TheFitsTakeEachPointsFirstSeedOnly) {
   EXPECT_EQ(r.verdict, Verdict::not_run) << r.value;
 }
 
+const Study& study_named(const ValidationPlan& plan, const std::string& name) {
+  const auto it = std::find_if(plan.studies.begin(), plan.studies.end(),
+                               [&](const Study& s) { return s.name == name; });
+  if (it == plan.studies.end()) throw std::runtime_error("no study " + name);
+  return *it;
+}
+
 // The points repeated with another seed are the study's at those axes, and only those.
 TEST(ValidatePlan, APointRepeatedWithAnotherSeedIsTheSameRunOptionsButTheSeed) {
   const ValidationPlan quick = validation_plan(ValidationScale::quick);
-  const Study& fig2b = quick.studies.front();
+  const Study& fig2b = study_named(quick, "fig2b");
   const auto again = with_seed(fig2b, {{30, 1.2, 1.10, 0.23}, {0, 1.2, 1.10, 0.23}}, 3);
   ASSERT_EQ(again.size(), 2u);  // in the study's order: β = 0° first
   EXPECT_TRUE(same_point(again[0].axes, {0, 1.2, 1.10, 0.23}));
   EXPECT_EQ(again[0].options.seed, 3u);
-  EXPECT_EQ(again[0].options.width, "6cm");  // W = 2.5 D
+  EXPECT_EQ(again[0].options.width, "12cm");  // W = 2 × 2.5 D
   EXPECT_NE(again[0].label.find(", seed 3"), std::string::npos);
   EXPECT_EQ(quick.max_seeds, 3);
 }
@@ -158,7 +166,8 @@ TEST(ValidateClaims, NoRunsAtAllLeaveEveryClaimNotRun) {
 }
 
 // Every claim reads a study the quick and paper plans run; every point is a valid run; the quick
-// silo is the narrowest the rule allows (R = 2.1 cm: W = max(2.5 D, D + 30 d) = 10.5 cm).
+// silo is twice the narrowest of Mankoc's rule (R = 2.1 cm: W = 2 max(2.5 D, D + 30 d) = 21 cm),
+// filled to W/2.
 TEST(ValidatePlan, EveryClaimHasItsStudyAndEveryPointIsAValidRun) {
   for (auto scale : {ValidationScale::tiny, ValidationScale::quick, ValidationScale::paper}) {
     const auto plan = validation_plan(scale);
@@ -177,14 +186,34 @@ TEST(ValidatePlan, EveryClaimHasItsStudyAndEveryPointIsAValidRun) {
   int sized = 0;
   // The plan is kept by name: a range-for over a temporary's member would read freed memory.
   const ValidationPlan quick = validation_plan(ValidationScale::quick);
-  for (const auto& p : quick.studies.front().points) {
+  for (const auto& p : study_named(quick, "fig2b").points) {
     if (p.options.radius == "2.1cm") {
-      EXPECT_EQ(p.options.width, "10.5cm");
+      EXPECT_EQ(p.options.width, "21cm");
+      EXPECT_EQ(p.options.beads, 24188);  // 0.95 × 21 × 10.5 cm² / ((√3/2) d²)
       ++sized;
     }
   }
   EXPECT_EQ(sized, 3);  // β = 0°, 30°, 60°
   EXPECT_THROW(parse_validation_scale("huge"), UsageError);
+}
+
+// The flow takes some 0.1 s to become steady (validate_plan.cc): the quick and paper points skip
+// about 0.15 s of it, in blocks from Q ∝ R^{3/2}; tiny's runs and the peers' standard case the
+// default 5, as the peers.
+TEST(ValidatePlan, TheQuickAndPaperPointsSkipTheFirst150msOfFlow) {
+  const std::map<double, int> blocks_at_radius = {{0.6, 7},   {0.9, 13}, {1.2, 19},
+                                                  {1.5, 26},  {1.8, 35}, {1.95, 39},
+                                                  {2.05, 42}, {2.1, 43}, {2.4, 53}};
+  for (auto scale : {ValidationScale::tiny, ValidationScale::quick, ValidationScale::paper}) {
+    const auto plan = validation_plan(scale);
+    for (const auto& study : plan.studies) {
+      for (const auto& p : study.points) {
+        const bool long_transient = scale != ValidationScale::tiny && study.name != "peers";
+        EXPECT_EQ(p.options.skip_blocks, long_transient ? blocks_at_radius.at(p.axes.radius_cm) : 5)
+            << p.label << " at " << to_string(scale);
+      }
+    }
+  }
 }
 
 }  // namespace
