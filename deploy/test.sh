@@ -49,9 +49,8 @@ printf 'int main() { return 0; }\n' >"$tsan_probe/p.cc"
 if g++ -fsanitize=thread "$tsan_probe/p.cc" -o "$tsan_probe/p" && "$tsan_probe/p"; then
   cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSILOFLOW_TSAN=ON \
     -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-tsan -j "$jobs" --target unit_tests
-  TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/unit_tests \
-    --gtest_filter='Determinism.*:Checkpoint.*:Scheduler.*:EventHub.*'
+  cmake --build build-tsan -j "$jobs" --target thread_tests
+  TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/thread_tests
 else
   echo "test.sh: ThreadSanitizer cannot run on this host (vm.mmap_rnd_bits =" \
     "$(cat /proc/sys/vm/mmap_rnd_bits 2>/dev/null || echo unknown)); its run is skipped" >&2

@@ -34,6 +34,19 @@ add_dependencies(unit_tests siloflow)
 siloflow_warnings(unit_tests)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# The threaded tests alone, for the ThreadSanitizer build (deploy/test.sh): the engine's team of
+# threads (1 and 2 threads bitwise the same, checkpoints), the server's store thread with its
+# scheduler, the web view's event streams. Not built by default, as unit_tests holds the same files;
+# the TSan tree then compiles 4 test files, not 21, and no CLI.
+add_executable(thread_tests EXCLUDE_FROM_ALL
+  unit/determinism_test.cc
+  unit/checkpoint_test.cc
+  unit/scheduler_test.cc
+  unit/event_hub_test.cc
+)
+target_link_libraries(thread_tests PRIVATE siloflow_web GTest::gtest_main)
+siloflow_warnings(thread_tests)
+
 # The analysis commands and `validate --scale tiny` on real (tiny) runs: seconds to a minute of
 # simulation, so kept out of the sanitizer build with the physics tests.
 add_executable(cli_analysis_tests unit/cli_analysis_test.cc unit/cli_validate_test.cc)
