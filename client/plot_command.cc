@@ -16,6 +16,7 @@
 #include "core/dem/material.h"
 #include "storage/run_columns.h"
 #include "wire/cross_run_analysis.h"
+#include "wire/run_report.h"
 
 namespace siloflow::cli {
 namespace {
@@ -217,21 +218,11 @@ std::string fluctuations_plot(const Figure& f, const std::vector<v1::RunResult>&
   int index = 0;
   for (const auto& run : runs) {
     const auto& s = run.summary();
-    const auto& p = run.report().profiles();
-    const auto& c = run.report().crossings();
-    if (!s.has_v_c_cm_s() || !s.has_a() || c.x_cm_size() == 0 || p.vx_cm_s_size() == 0) continue;
+    const auto deviations = wire::velocity_deviations(run);
+    if (deviations.empty()) continue;
     const auto data = f.data("f" + std::to_string(++index));
     std::ofstream out(data);
-    const double radius = s.orifice_radius_cm();
-    const double width = 2.0 * radius / p.vx_cm_s_size();
-    for (int k = 0; k < c.x_cm_size(); ++k) {
-      const double x = c.x_cm(k);
-      const double u = 1.0 - (x / radius) * (x / radius);
-      if (u <= 0) continue;
-      const int bin = std::min(p.vx_cm_s_size() - 1, static_cast<int>((x + radius) / width));
-      out << c.vx_cm_s(k) - p.vx_cm_s(bin) << " "
-          << -c.vz_cm_s(k) - s.v_c_cm_s() * std::pow(u, s.a()) << "\n";
-    }
+    for (const auto& d : deviations) out << d.dvx_cm_s << " " << d.dvz_cm_s << "\n";
     const std::string col = std::to_string(index),
                       title = " title 'run " + std::to_string(s.run_id()) + "'";
     scatter.push_back(quoted(data) + " using 1:2 with points pt 7 ps 0.4 lc " + col + title);

@@ -6,7 +6,9 @@
 #include <map>
 #include <optional>
 
+#include "core/measure/fluctuations.h"
 #include "wire/cross_run_analysis.h"
+#include "wire/run_report.h"
 
 namespace siloflow::cli {
 namespace {
@@ -238,12 +240,27 @@ const v1::Fluctuations* fluctuations(const ValidationData& d) {
   return f.error().empty() && f.samples() > 0 ? &f : nullptr;
 }
 
+// The fluctuations of a run tested bin by bin in x (measure::normality_within_bins): what the
+// pooled test's verdict does not tell apart, a non-normal δv from a normal one whose spread
+// changes across the orifice.
+std::string normality_within_bins_text(const v1::RunResult& run) {
+  const auto n = measure::normality_within_bins(wire::velocity_deviations(run),
+                                                run.report().profiles().vx_cm_s_size());
+  if (n.bins_tested == 0) return "";
+  return "; within each of " + std::to_string(n.bins_tested) +
+         " bins of x/R (≥ 20 crossings) p > 0.05 in " + std::to_string(n.bins_normal_dvx) +
+         " (δv_x) and " + std::to_string(n.bins_normal_dvz) +
+         " (δv_z), of Gaussians ≈ 95 % expected";
+}
+
 ClaimResult gaussian(const ValidationData& d) {
   const auto* f = fluctuations(d);
   if (!f) return {"no fluctuation statistics", Verdict::not_run};
   const double px = f->shapiro_wilk_dvx().p(), pz = f->shapiro_wilk_dvz().p();
-  return {"Shapiro–Wilk p = " + number(px, "%.3f") + " (δv_x), " + number(pz, "%.3f") +
-              " (δv_z), n = " + std::to_string(f->samples()),
+  // The verdict is the pooled test's, the paper's protocol; the bins' count is said beside it.
+  return {"pooled Shapiro–Wilk p = " + number(px, "%.3g") + " (δv_x), " + number(pz, "%.3g") +
+              " (δv_z), n = " + std::to_string(f->samples()) +
+              normality_within_bins_text(d.study("fig6")[0]),
           px > 0.05 && pz > 0.05 ? Verdict::pass : Verdict::fail};
 }
 

@@ -1,5 +1,7 @@
 #include "wire/run_report.h"
 
+#include <algorithm>
+
 #include "core/dem/material.h"
 #include "core/dem/simulation_config.h"
 #include "wire/spec_convert.h"
@@ -139,6 +141,22 @@ v1::RunReport to_run_report(const protocol::DischargeSpec& spec,
   out.set_sim_time_s(r.settle_time_s + r.discharge_time_s);
   out.set_wall_time_s(r.wall_time_s);
   return out;
+}
+
+std::vector<measure::VelocityDeviation> velocity_deviations(const v1::RunResult& run) {
+  const auto& s = run.summary();
+  const auto& c = run.report().crossings();
+  if (!s.has_v_c_cm_s() || !s.has_a()) return {};
+  std::vector<dem::ExitCrossing> crossings;
+  const int n = std::min({c.t_s_size(), c.x_cm_size(), c.vx_cm_s_size(), c.vz_cm_s_size()});
+  for (int i = 0; i < n; ++i)
+    crossings.push_back({c.t_s(i), i, c.x_cm(i), c.vx_cm_s(i), c.vz_cm_s(i)});
+  measure::ProfileFit fit{};
+  fit.centre.value = s.v_c_cm_s();
+  fit.exponent.value = s.a();
+  const auto& vx = run.report().profiles().vx_cm_s();
+  return measure::velocity_deviations(crossings, std::vector<double>(vx.begin(), vx.end()), fit,
+                                      s.orifice_radius_cm());
 }
 
 }  // namespace siloflow::wire

@@ -2,6 +2,9 @@
 // stores and every front end reads by field (proto/siloflow/v1/siloflow.proto, RunReport).
 #pragma once
 
+#include <vector>
+
+#include "core/measure/fluctuations.h"
 #include "core/protocol/discharge.h"
 #include "siloflow/v1/siloflow.pb.h"
 
@@ -18,5 +21,10 @@ v1::RunReport to_run_report(const protocol::DischargeSpec& spec,
 v1::ExitProfiles to_exit_profiles(const measure::ExitProfiles& profiles);
 
 v1::FlowRateBlock to_flow_rate_block(const measure::FlowRateBlock& block);
+
+// δv of a stored run's crossings about its fitted v_z profile and its binned v_x, as the run's
+// fluctuation statistics define them (measure::velocity_deviations); empty without crossings or a
+// v_z fit.
+std::vector<measure::VelocityDeviation> velocity_deviations(const v1::RunResult& run);
 
 }  // namespace siloflow::wire

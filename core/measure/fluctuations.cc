@@ -18,20 +18,32 @@ double standard_deviation(const std::vector<double>& v) {
 
 }  // namespace
 
-Fluctuations velocity_fluctuations(const ExitProfiles& p, const ProfileFit& fit, double radius) {
-  const std::size_t nb = p.x_cm.size();
+std::vector<VelocityDeviation> velocity_deviations(const std::vector<dem::ExitCrossing>& crossings,
+                                                   const std::vector<double>& vx_by_bin,
+                                                   const ProfileFit& fit, double radius) {
+  const std::size_t nb = vx_by_bin.size();
+  std::vector<VelocityDeviation> out;
+  if (nb == 0) return out;
   const double width = 2.0 * radius / static_cast<double>(nb);
-  std::vector<double> dvx, dvz;
-  std::vector<std::vector<double>> dvz_bins(nb);
-  for (const auto& c : p.crossings) {
+  for (const auto& c : crossings) {
     const double u = 1.0 - (c.x_cm / radius) * (c.x_cm / radius);
     if (u <= 0.0) continue;
     const auto k = std::min(nb - 1, static_cast<std::size_t>((c.x_cm + radius) / width));
     // Downward speed minus the fitted profile, so δv_z > 0 is a bead faster than the mean.
     const double mean_speed = fit.centre.value * std::pow(u, fit.exponent.value);
-    dvz.push_back(-c.vz_cm_s - mean_speed);
-    dvx.push_back(c.vx_cm_s - p.vx_cm_s[k]);
-    dvz_bins[k].push_back(dvz.back());
+    out.push_back({k, c.vx_cm_s - vx_by_bin[k], -c.vz_cm_s - mean_speed});
+  }
+  return out;
+}
+
+Fluctuations velocity_fluctuations(const ExitProfiles& p, const ProfileFit& fit, double radius) {
+  const std::size_t nb = p.x_cm.size();
+  std::vector<double> dvx, dvz;
+  std::vector<std::vector<double>> dvz_bins(nb);
+  for (const auto& d : velocity_deviations(p.crossings, p.vx_cm_s, fit, radius)) {
+    dvz.push_back(d.dvz_cm_s);
+    dvx.push_back(d.dvx_cm_s);
+    dvz_bins[d.bin].push_back(d.dvz_cm_s);
   }
   if (dvz.size() < 3) {
     throw FitError("fluctuations: " + std::to_string(dvz.size()) +
@@ -58,6 +70,28 @@ Fluctuations velocity_fluctuations(const ExitProfiles& p, const ProfileFit& fit,
     f.std_dvz_by_x.push_back(standard_deviation(dvz_bins[k]));
   }
   return f;
+}
+
+NormalityWithinBins normality_within_bins(const std::vector<VelocityDeviation>& deviations,
+                                          std::size_t bins, int min_samples, double significance) {
+  std::vector<std::vector<double>> dvx(bins), dvz(bins);
+  for (const auto& d : deviations) {
+    if (d.bin >= bins) continue;
+    dvx[d.bin].push_back(d.dvx_cm_s);
+    dvz[d.bin].push_back(d.dvz_cm_s);
+  }
+  auto normal = [&](const std::vector<double>& v) {
+    if (standard_deviation(v) <= 0) return false;  // no spread: not a normal sample either
+    return shapiro_wilk_subsampled(v).p_value > significance;
+  };
+  NormalityWithinBins out;
+  for (std::size_t k = 0; k < bins; ++k) {
+    if (static_cast<int>(dvz[k].size()) < std::max(3, min_samples)) continue;
+    ++out.bins_tested;
+    out.bins_normal_dvx += normal(dvx[k]) ? 1 : 0;
+    out.bins_normal_dvz += normal(dvz[k]) ? 1 : 0;
+  }
+  return out;
 }
 
 }  // namespace siloflow::measure

@@ -3,8 +3,10 @@
 // which has no fitted law, it is the binned mean v_x(x).
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
+#include "core/dem/bead_state.h"
 #include "core/measure/exit_line_probe.h"
 #include "core/measure/profile_fit.h"
 #include "core/measure/shapiro_wilk.h"
@@ -20,8 +22,35 @@ struct Fluctuations {
   std::vector<double> std_dvz_by_x;  // std of δv_z per bin (0 with fewer than 2 samples)
 };
 
+// One crossing's δv, and the bin of x (of the velocity profile's bins over |x| ≤ R) it falls in.
+struct VelocityDeviation {
+  std::size_t bin;
+  double dvx_cm_s;
+  double dvz_cm_s;  // > 0: faster downward than the fitted profile
+};
+
+// δv of each crossing strictly inside the orifice. `vx_by_bin_cm_s` is the binned mean v_x over
+// |x| ≤ R, its size the number of bins.
+std::vector<VelocityDeviation> velocity_deviations(const std::vector<dem::ExitCrossing>& crossings,
+                                                   const std::vector<double>& vx_by_bin_cm_s,
+                                                   const ProfileFit& velocity_fit,
+                                                   double orifice_radius_cm);
+
 // Throws FitError when fewer than 3 crossings fall inside the orifice.
 Fluctuations velocity_fluctuations(const ExitProfiles& profiles, const ProfileFit& velocity_fit,
                                    double orifice_radius_cm);
+
+// Shapiro–Wilk within each bin of x. The pooled test mixes bins of different spread (larger at
+// the edges): a mixture of normals of different widths is not normal, so with thousands of
+// crossings the pooled test rejects even when every bin is Gaussian. Within one bin the spread
+// is nearly constant. Bins with fewer than `min_samples` crossings are not tested.
+struct NormalityWithinBins {
+  int bins_tested = 0;
+  int bins_normal_dvx = 0;  // of those tested, the ones with p > significance
+  int bins_normal_dvz = 0;
+};
+NormalityWithinBins normality_within_bins(const std::vector<VelocityDeviation>& deviations,
+                                          std::size_t bins, int min_samples = 20,
+                                          double significance = 0.05);
 
 }  // namespace siloflow::measure

@@ -1,13 +1,15 @@
 // The exit-line measurements: occupancy of a hand-built frame, the crossing interpolation, the
-// Shapiro–Wilk test against reference values, and snapshots that parse back.
+// Shapiro–Wilk test against reference values and within bins of x, and snapshots that parse back.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "core/measure/exit_line_probe.h"
+#include "core/measure/fluctuations.h"
 #include "core/measure/shapiro_wilk.h"
 #include "core/measure/snapshot_writer.h"
 #include "tests/unit/test_beads.h"
@@ -90,6 +92,64 @@ TEST(ShapiroWilk, SubsamplesLargeSamplesReproducibly) {
   EXPECT_EQ(a.n, 5000);
   EXPECT_EQ(a.w, b.w);
   EXPECT_EQ(a.p_value, b.p_value);
+}
+
+// 20 bins of 400 deviations each, Gaussian within each bin, their spread growing from the centre
+// to the edges (σ from 1 to 4, as at the orifice): pooled, a mixture of normals of different
+// widths, which Shapiro–Wilk rejects at n = 5000; bin by bin they are normal. Of Gaussian bins
+// the count with p > 0.05 is Binomial(20, 0.95): at least 16 with probability 0.98 (the seed is
+// fixed, so the test is repeatable). Uniform deviations in the same bins fail the test in nearly
+// every bin (Shapiro–Wilk's power against a uniform sample of 400 is above 0.99).
+TEST(NormalityWithinBins, GaussianBinsOfDifferentSpreadPassWhereThePooledTestFails) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  constexpr std::size_t kBins = 20;
+  std::vector<VelocityDeviation> gaussian, flat;
+  std::vector<double> pooled_dvz;
+  for (std::size_t k = 0; k < kBins; ++k) {
+    const double sigma = 1.0 + 3.0 * std::abs((k + 0.5) / kBins * 2.0 - 1.0);
+    for (int i = 0; i < 400; ++i) {
+      gaussian.push_back({k, sigma * normal(rng), sigma * normal(rng)});
+      pooled_dvz.push_back(gaussian.back().dvz_cm_s);
+      flat.push_back({k, sigma * uniform(rng), sigma * uniform(rng)});
+    }
+  }
+  EXPECT_LT(shapiro_wilk_subsampled(pooled_dvz).p_value, 0.05);
+  const auto g = normality_within_bins(gaussian, kBins);
+  EXPECT_EQ(g.bins_tested, 20);
+  EXPECT_GE(g.bins_normal_dvx, 16);
+  EXPECT_GE(g.bins_normal_dvz, 16);
+  const auto u = normality_within_bins(flat, kBins);
+  EXPECT_LE(u.bins_normal_dvx, 2);
+  EXPECT_LE(u.bins_normal_dvz, 2);
+  // Bins with fewer than 20 crossings are not tested.
+  EXPECT_EQ(normality_within_bins({gaussian.begin(), gaussian.begin() + 419}, kBins).bins_tested,
+            1);
+}
+
+// δv about the fitted v_z profile and the binned v_x: a bead on the fitted profile has δv_z = 0,
+// and the bin of x follows from the bins' count over |x| ≤ R; beads at or past the edge are left
+// out.
+TEST(VelocityDeviations, AreTakenAboutTheFittedProfileInTheBinOfX) {
+  ProfileFit fit{};
+  fit.centre.value = 50.0;  // cm/s
+  fit.exponent.value = 0.5;
+  const double radius = 1.0;
+  const std::vector<double> vx = {-2.0, 0.0, 0.0, 2.0};
+  const std::vector<dem::ExitCrossing> crossings = {
+      {0.0, 1, 0.0, 1.0, -50.0},                            // centre, on the profile
+      {0.0, 2, 0.8, 3.0, -50.0 * std::sqrt(1 - 0.64) - 4},  // last bin, 4 cm/s faster
+      {0.0, 3, 1.0, 0.0, -10.0},                            // on the edge: left out
+  };
+  const auto d = velocity_deviations(crossings, vx, fit, radius);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0].bin, 2u);
+  EXPECT_NEAR(d[0].dvz_cm_s, 0.0, 1e-12);
+  EXPECT_NEAR(d[0].dvx_cm_s, 1.0, 1e-12);
+  EXPECT_EQ(d[1].bin, 3u);
+  EXPECT_NEAR(d[1].dvz_cm_s, 4.0, 1e-12);
+  EXPECT_NEAR(d[1].dvx_cm_s, 1.0, 1e-12);
 }
 
 TEST(Snapshot, DumpParsesBackWithTheHeaderOvitoExpects) {
