@@ -313,7 +313,8 @@ void write_steadiness(std::ostream& md, const ValidationData& data) {
      << "The runs tables' drift column gives each run's second half against its first, bold "
         "where it was not steady. Of the "
      << checked << " runs with " << 2 * measure::kDriftBlocksPerHalf << " blocks or more, "
-     << unsteady.size() << " were not steady" << (unsteady.empty() ? "." : ":") << "\n\n";
+     << unsteady.size() << (unsteady.size() == 1 ? " was" : " were") << " not steady"
+     << (unsteady.empty() ? "." : ":") << "\n\n";
   for (const auto& u : unsteady) md << "- " << u << "\n";
 }
 
