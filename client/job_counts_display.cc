@@ -44,7 +44,7 @@ void JobCountsDisplay::show(const JobCounts& c) {
     std::fprintf(out_, "%s\n", j.dump().c_str());
   } else if (terminal_) {
     const std::string bar = progress_bar(c.total > 0 ? kProgressBarWidth * c.done / c.total : 0);
-    std::fprintf(out_, "\r\033[K%s %s", bar.c_str(), line);
+    redraw_live_line(out_, bar + " " + line);
     line_open_ = true;
   } else {
     std::fprintf(out_, "%s\n", line);

@@ -1,5 +1,6 @@
 #include "client/progress_display.h"
 
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,6 +12,18 @@ std::string progress_bar(int filled) {
   filled = std::clamp(filled, 0, kProgressBarWidth);
   return "[" + std::string(static_cast<std::size_t>(filled), '#') +
          std::string(static_cast<std::size_t>(kProgressBarWidth - filled), '.') + "]";
+}
+
+void redraw_live_line(std::FILE* terminal, const std::string& text) {
+  winsize size{};
+  const int columns =
+      ioctl(fileno(terminal), TIOCGWINSZ, &size) == 0 && size.ws_col > 0 ? size.ws_col : 80;
+  std::size_t end = 0;
+  for (int shown = 0; end < text.size(); ++end) {
+    const bool starts_a_character = (static_cast<unsigned char>(text[end]) & 0xC0) != 0x80;
+    if (starts_a_character && ++shown > columns - 1) break;
+  }
+  std::fprintf(terminal, "\r\033[K%s", text.substr(0, end).c_str());
 }
 
 ProgressDisplay::ProgressDisplay(std::FILE* out, bool enabled)
@@ -38,11 +51,11 @@ void ProgressDisplay::on_progress(const protocol::Progress& p) {
     std::snprintf(line, sizeof line, "settling     t = %6.3f s  KE = %.2e erg/bead", p.phase_time_s,
                   p.kinetic_energy_per_bead_erg);
   } else {
+    // Q before the count of beads, so that an 80-column terminal's cut line still shows it.
     std::snprintf(line, sizeof line,
-                  "discharging  t = %6.3f s  beads above exit %7lld  blocks %3d/%-3d  Q = %6.0f "
-                  "beads/s",
-                  p.phase_time_s, static_cast<long long>(p.beads_above_exit), p.blocks_measured,
-                  p.blocks_wanted, p.current_rate_beads_per_s);
+                  "discharging  t = %6.3f s  blocks %d/%d  Q = %.0f beads/s  %lld beads above exit",
+                  p.phase_time_s, p.blocks_measured, p.blocks_wanted, p.current_rate_beads_per_s,
+                  static_cast<long long>(p.beads_above_exit));
   }
   if (terminal_) {
     // A bar of the phase's progress: measured blocks while discharging, time while settling.
@@ -50,7 +63,7 @@ void ProgressDisplay::on_progress(const protocol::Progress& p) {
                          ? fraction
                          : static_cast<double>(p.blocks_measured) / p.blocks_wanted;
     const std::string bar = progress_bar(static_cast<int>(f * kProgressBarWidth + 0.5));
-    std::fprintf(out_, "\r\033[K%s %s", bar.c_str(), line);
+    redraw_live_line(out_, bar + " " + line);
     line_open_ = true;
   } else {
     std::fprintf(out_, "%s\n", line);

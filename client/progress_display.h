@@ -14,6 +14,11 @@ namespace siloflow::cli {
 inline constexpr int kProgressBarWidth = 20;
 std::string progress_bar(int filled);
 
+// Redraws a terminal's last line in place with `text`, cut to one column less than the terminal's
+// width (80 when it says none): a line that wraps is not redrawn by a carriage return but scrolls
+// a new line at every update. The cut counts UTF-8 characters, not bytes.
+void redraw_live_line(std::FILE* terminal, const std::string& text);
+
 class ProgressDisplay : public protocol::DischargeObserver {
  public:
   ProgressDisplay(std::FILE* out, bool enabled);

@@ -16,6 +16,7 @@
 
 #include "client/job_counts_display.h"
 #include "client/json_output.h"
+#include "client/progress_display.h"
 #include "client/units.h"
 #include "storage/job_state.h"
 #include "storage/run_store.h"
@@ -263,14 +264,15 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
           const double f = p.phase() == "settling"
                                ? p.phase_time_s() / std::max(1e-9, p.phase_time_limit_s())
                                : double(p.blocks_measured()) / std::max(1, p.blocks_wanted());
-          const int filled = static_cast<int>(std::clamp(f, 0.0, 1.0) * 20 + 0.5);
-          std::printf(
-              "[%s%s] %-11s t = %6.3f s  beads above exit %7lld  blocks %3d/%-3d  Q = %6.0f "
-              "beads/s",
-              std::string(static_cast<std::size_t>(filled), '#').c_str(),
-              std::string(static_cast<std::size_t>(20 - filled), '.').c_str(), p.phase().c_str(),
-              p.phase_time_s(), static_cast<long long>(p.beads_above_exit()), p.blocks_measured(),
-              p.blocks_wanted(), p.current_rate_beads_per_s());
+          char line[192];
+          std::snprintf(line, sizeof line,
+                        "%-11s t = %6.3f s  blocks %d/%d  Q = %.0f beads/s  %lld beads above exit",
+                        p.phase().c_str(), p.phase_time_s(), p.blocks_measured(), p.blocks_wanted(),
+                        p.current_rate_beads_per_s(), static_cast<long long>(p.beads_above_exit()));
+          redraw_live_line(
+              stdout,
+              progress_bar(static_cast<int>(std::clamp(f, 0.0, 1.0) * kProgressBarWidth + 0.5)) +
+                  " " + line);
         } else {
           std::printf("progress %s t = %.3f s, %lld beads above exit, %d/%d blocks\n",
                       p.phase().c_str(), p.phase_time_s(),
