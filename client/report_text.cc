@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "storage/run_row.h"
+
 namespace siloflow::cli {
 namespace {
 
@@ -55,12 +57,6 @@ std::string profile_text(const v1::RunReport& r) {
 
 }  // namespace
 
-std::optional<measure::FlowRateDrift> block_rate_drift(const v1::FlowRate& q) {
-  std::vector<double> rates;
-  for (const auto& b : q.blocks()) rates.push_back(b.rate_beads_per_s());
-  return measure::flow_rate_drift(rates);
-}
-
 std::string run_report_text(const v1::RunReport& r) {
   const auto& p = r.parameters();
   std::string out;
@@ -95,10 +91,11 @@ std::string run_report_text(const v1::RunReport& r) {
          "%d%s\n",
          q.mean_beads_per_s(), q.std_beads_per_s(), q.sem_beads_per_s(), q.mass_g_per_s(),
          q.blocks_size(), p.beads_per_block(), q.complete() ? "" : " (incomplete)");
-    if (const auto drift = block_rate_drift(q)) {
+    // The run's row says it, as the store, `--json` and the Python client do.
+    if (const auto row = storage::summary_of(r); row.has_flow_rate_drift()) {
       line(out, "  steady:    %s, the second half of the blocks %+.1f +- %.1f %% on the first\n",
-           measure::is_steady(*drift) ? "yes" : "NO", 100 * drift->relative,
-           100 * drift->relative_error);
+           row.steady_flow() ? "yes" : "NO", 100 * row.flow_rate_drift(),
+           100 * row.flow_rate_drift_error());
     }
   } else {
     line(out, "  flow rate: no block measured\n");

@@ -21,6 +21,7 @@
 #include "client/units.h"
 #include "client/validate_claims.h"
 #include "client/validate_plan.h"
+#include "core/measure/flow_rate_drift.h"
 #include "core/protocol/discharge.h"
 #include "storage/job_state.h"
 #include "storage/run_store.h"
@@ -268,11 +269,12 @@ std::string optional_number(bool has, double v, const char* format) {
 
 // A run's drift between the halves of its blocks, in per cent; bold when it was not steady.
 std::string drift_cell(const v1::RunResult& run) {
-  const auto d = block_rate_drift(run.report().flow_rate());
-  if (!d) return "—";
+  const auto& s = run.summary();
+  if (!s.has_flow_rate_drift()) return "—";
   char text[48];
-  std::snprintf(text, sizeof text, "%+.1f ± %.1f", 100 * d->relative, 100 * d->relative_error);
-  return measure::is_steady(*d) ? text : std::string("**") + text + "**";
+  std::snprintf(text, sizeof text, "%+.1f ± %.1f", 100 * s.flow_rate_drift(),
+                100 * s.flow_rate_drift_error());
+  return s.steady_flow() ? text : std::string("**") + text + "**";
 }
 
 // Every run of the validation once (two studies may share a run), in the studies' order.
@@ -293,16 +295,15 @@ void write_steadiness(std::ostream& md, const ValidationData& data) {
   std::size_t checked = 0;
   std::vector<std::string> unsteady;
   for (const v1::RunResult* r : distinct_runs(data)) {
-    const auto d = block_rate_drift(r->report().flow_rate());
-    if (!d) continue;
-    ++checked;
-    if (measure::is_steady(*d)) continue;
     const auto& s = r->summary();
+    if (!s.has_flow_rate_drift()) continue;
+    ++checked;
+    if (s.steady_flow()) continue;
     char text[200];
     std::snprintf(text, sizeof text, "run %lld (%s, W = %g cm, seed %llu): %+.1f ± %.1f %%",
                   static_cast<long long>(s.run_id()), point_label(axes_of(s)).c_str(), s.width_cm(),
-                  static_cast<unsigned long long>(s.seed()), 100 * d->relative,
-                  100 * d->relative_error);
+                  static_cast<unsigned long long>(s.seed()), 100 * s.flow_rate_drift(),
+                  100 * s.flow_rate_drift_error());
     unsteady.push_back(text);
   }
   md << "\n## Steady flow\n\nQ is a steady-state mean. A run whose second half of blocks "

@@ -12,5 +12,5 @@ add_library(siloflow_storage
 )
 target_include_directories(siloflow_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(siloflow_storage PUBLIC siloflow_proto SQLite::SQLite3
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE siloflow_measure nlohmann_json::nlohmann_json)
 siloflow_warnings(siloflow_storage)

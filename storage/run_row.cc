@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/measure/flow_rate_drift.h"
 #include "storage/sqlite_db.h"
 
 namespace siloflow::storage {
@@ -29,6 +30,13 @@ v1::RunSummary summary_of(const v1::RunReport& r) {
     s.set_flow_rate_std_beads_per_s(flow.std_beads_per_s());
     s.set_flow_rate_sem_beads_per_s(flow.sem_beads_per_s());
     s.set_flow_rate_mass_g_per_s(flow.mass_g_per_s());
+  }
+  std::vector<double> rates;
+  for (const auto& b : flow.blocks()) rates.push_back(b.rate_beads_per_s());
+  if (const auto drift = measure::flow_rate_drift(rates)) {
+    s.set_flow_rate_drift(drift->relative);
+    s.set_flow_rate_drift_error(drift->relative_error);
+    s.set_steady_flow(measure::is_steady(*drift));
   }
   const auto& fit = r.fit();
   if (fit.has_a()) s.set_a(fit.a().value());

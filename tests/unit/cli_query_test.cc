@@ -86,9 +86,10 @@ TEST_F(CliQuery, CsvAndJsonForMachines) {
             "run_id,job_key,created_at,owner,state,hopper_angle_deg,orifice_radius_cm,gap_over_d,"
             "plate_friction,width_cm,diameter_cm,bead_count,reinject,seed,engine_version,"
             "flow_rate_mean_beads_per_s,flow_rate_std_beads_per_s,flow_rate_sem_beads_per_s,"
-            "flow_rate_mass_g_per_s,blocks_measured,a,b,phi_c,v_c_cm_s,j_c_cm_s");
+            "flow_rate_mass_g_per_s,blocks_measured,a,b,phi_c,v_c_cm_s,j_c_cm_s,flow_rate_drift,"
+            "flow_rate_drift_error,steady_flow");
   EXPECT_NE(csv.out.find("\n2,k2,"), std::string::npos) << csv.out;
-  EXPECT_NE(csv.out.find(",clogged,30,0.25,1.15,0.4,10,0.1,7979,false,12345,0.1.0,,,,,0,,,,,\n"),
+  EXPECT_NE(csv.out.find(",clogged,30,0.25,1.15,0.4,10,0.1,7979,false,12345,0.1.0,,,,,0,,,,,,,,\n"),
             std::string::npos)
       << csv.out;
   const auto json = cli("runs --db " + db_ + " --json --radius 5mm..2cm --wall-friction 0.23");

@@ -156,6 +156,31 @@ TEST_F(RunStoreTest, ARunRoundTripsWithItsReportAndItsRow) {
   EXPECT_FALSE(store.get(id + 1));
 }
 
+// The row says whether the flow was steady, from the report's blocks (measure::flow_rate_drift):
+// 8 blocks, the last 4 at 1.10 times the first 4's rate, plus or minus 1 %, drifted by +10 % with
+// an error of under 1 %: not steady. Two blocks say nothing, and the row leaves all three unset.
+TEST_F(RunStoreTest, TheRowSaysWhetherTheFlowWasSteady) {
+  RunStore store(path_);
+  v1::RunReport r = report(0, 1, 1.1, 0.23);
+  auto* q = r.mutable_flow_rate();
+  q->clear_blocks();
+  for (int k = 0; k < 8; ++k) {
+    auto* b = q->add_blocks();
+    b->set_index(k);
+    b->set_rate_beads_per_s((k < 4 ? 7000.0 : 7700.0) * (k % 2 ? 1.01 : 0.99));
+  }
+  const auto drifting = store.get(store.insert(r, "drifting", "ana"))->summary();
+  ASSERT_TRUE(drifting.has_flow_rate_drift());
+  EXPECT_NEAR(drifting.flow_rate_drift(), 0.10, 1e-12);
+  EXPECT_GT(drifting.flow_rate_drift_error(), 0);
+  EXPECT_LT(drifting.flow_rate_drift_error(), 0.01);
+  EXPECT_FALSE(drifting.steady_flow());
+  const auto short_run = store.get(insert(store, 0, 1, 1.1, 0.23))->summary();
+  EXPECT_FALSE(short_run.has_flow_rate_drift());
+  EXPECT_FALSE(short_run.has_flow_rate_drift_error());
+  EXPECT_FALSE(short_run.has_steady_flow());
+}
+
 TEST_F(RunStoreTest, QueriesByParametersTolerateFloatNoise) {
   RunStore store(path_);
   insert(store, 0, 1.0, 1.1, 0.23);
