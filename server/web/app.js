@@ -282,8 +282,8 @@ async function showRun(id, job) {
     el("dt", {}, "W, d, beads, seed"), el("dd", {}, `${fmt(s.width_cm)} cm, ${fmt(s.diameter_cm)} cm, ${s.bead_count}, ${s.seed}`),
     el("dt", {}, "Q (beads/s)"), el("dd", { id: "run-q" }, s.flow_rate_mean_beads_per_s === null ? "—" :
       `${fmt(s.flow_rate_mean_beads_per_s, 5)} ± ${fmt(s.flow_rate_sem_beads_per_s, 2)} (σ ${fmt(s.flow_rate_std_beads_per_s, 3)}, ${s.blocks_measured} blocks)`),
-    el("dt", {}, "steady (2nd half of the blocks on the 1st)"), el("dd", { id: "run-steady" }, s.flow_rate_drift == null ? "—" :
-      `${s.steady_flow ? "yes" : "NO"}, ${s.flow_rate_drift >= 0 ? "+" : ""}${fixed(100 * s.flow_rate_drift, 1)} ± ${fixed(100 * s.flow_rate_drift_error, 1)} %`),
+    el("dt", {}, "steady flow"), el("dd", { id: "run-steady" }, s.flow_rate_drift == null ? "—" :
+      `${s.steady_flow ? "yes" : "NO"}: the 2nd half of the blocks ${s.flow_rate_drift >= 0 ? "+" : ""}${fixed(100 * s.flow_rate_drift, 1)} ± ${fixed(100 * s.flow_rate_drift_error, 1)} % on the 1st`),
     el("dt", {}, "v_c (cm/s), a"), el("dd", {}, `${withError(f.v_c_cm_s)}, ${withError(f.a)}`),
     el("dt", {}, "φ_c, b"), el("dd", {}, `${withError(f.phi_c)}, ${withError(f.b)}`),
     el("dt", {}, "J_c = φ_c v_c (cm/s)"), el("dd", {}, withError(f.j_c_cm_s)),

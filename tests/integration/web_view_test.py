@@ -209,6 +209,10 @@ class WebViewTest(unittest.TestCase):
         self.open(f"/runs/{long_run}")
         wait_for(lambda: len(self.browser.find_elements(By.CSS_SELECTOR, "canvas")) >= 4, 10,
                  "the run's charts")
+        # Whether its flow was steady, as the CLI's row says (14 blocks: their halves compared).
+        row = [r for r in runs if r["run_id"] == long_run][0]
+        steady = self.text_of("#run-steady")
+        self.assertTrue(steady.startswith("yes" if row["steady_flow"] else "NO"), steady)
         self.shot("run")
         self.browser.set_window_size(390, 844)  # a phone
         self.browser.refresh()
