@@ -185,8 +185,10 @@ ValidationPlan validation_plan(ValidationScale scale) {
                             : kGapsOverD;
   const auto frictions = tiny || quick ? std::vector<double>{0.0, 0.4, 0.8} : kPlateFrictions;
 
-  // Tiny repeats once, so that the pipeline's repeats are tested too.
-  ValidationPlan plan{scale, !tiny, "", {}, tiny ? 2 : 3};
+  // Tiny repeats once, so that the pipeline's repeats are tested too; quick once, to stay within
+  // a few hours on 2 cores (a round of the Fig. 2b differences and the Fig. 8 slopes not resolved
+  // is some 17 runs, about an hour); paper twice.
+  ValidationPlan plan{scale, !tiny, "", {}, scale == ValidationScale::paper ? 3 : 2};
   Study q_of_r{"fig2b", "Fig. 2b and 5: Q(R), v_c(R), φ_c(R), J_c(R) for β = 0°, 30°, 60°", {}};
   for (double beta : {0.0, 30.0, 60.0}) {
     for (double r : radii) q_of_r.points.push_back(point({beta, r, 1.10, 0.23}));
@@ -225,7 +227,8 @@ ValidationPlan validation_plan(ValidationScale scale) {
           "quick: the paper's physics in silos of twice the narrowest width of Mankoc et al. "
           "(2007), W = 2 max(2.5 D, D + 30 d), filled to W/2 (at least 6 cm) and reinjected; "
           "about 0.15 s of flow skipped (7 to 53 blocks of 80 beads), 32 blocks measured; Figs. 7 "
-          "and 8 at μ_w ∈ {0, 0.4, 0.8} × ε ∈ {1.05, 1.15, 1.30} d.";
+          "and 8 at μ_w ∈ {0, 0.4, 0.8} × ε ∈ {1.05, 1.15, 1.30} d; the points of claims not "
+          "resolved run once more, with seed 2.";
       break;
     case ValidationScale::paper:
       plan.note =
