@@ -214,10 +214,18 @@ struct FigureAsk {
 
 std::vector<FigureFile> draw_figures(const ValidationData& data, const fs::path& dir) {
   const std::vector<FigureAsk> asks = {
-      {"fig2b", "flow-rate", "fig2b-flow-rate.png", "Q(R) per β with the law Eq. 6 of the fit", {}},
+      {"fig2b",
+       "flow-rate",
+       "fig2b-flow-rate.png",
+       "Q(R) per β, Eq. 6 of the fit (bars: the blocks' σ)",
+       {}},
       {"fig2b", "centre", "fig5-centre.png", "v_c(R), φ_c(R) and J_c(R) with Eqs. 4 and 5", {}},
       {"fig6", "fluctuations", "fig6-fluctuations.png", "δv_x, δv_z and σ(δv_z) across x/R", {}},
-      {"fig7", "wall-friction", "fig7-wall-friction.png", "Q against μ_w per ε", {}},
+      {"fig7",
+       "wall-friction",
+       "fig7-wall-friction.png",
+       "Q against μ_w per ε (bars: the blocks' σ)",
+       {}},
       {"fig7", "profiles", "fig8-profiles-mu0.png", "φ(x/R), v_z(x/R) at μ_w = 0", 0.0},
       {"fig7", "profiles", "fig8-profiles-mu0.4.png", "φ(x/R), v_z(x/R) at μ_w = 0.4", 0.4},
       {"fig7", "profiles", "fig8-profiles-mu0.8.png", "φ(x/R), v_z(x/R) at μ_w = 0.8", 0.8},
