@@ -219,7 +219,11 @@ std::vector<FigureFile> draw_figures(const ValidationData& data, const fs::path&
        "fig2b-flow-rate.png",
        "Q(R) per β, Eq. 6 of the fit (bars: the blocks' σ)",
        {}},
-      {"fig2b", "centre", "fig5-centre.png", "v_c(R), φ_c(R) and J_c(R) with Eqs. 4 and 5", {}},
+      {"fig2b",
+       "centre",
+       "fig5-centre.png",
+       "v_c(R) and φ_c(R) with Eqs. 4 and 5 (J_c = φ_c v_c: the runs table)",
+       {}},
       {"fig6", "fluctuations", "fig6-fluctuations.png", "δv_x, δv_z and σ(δv_z) across x/R", {}},
       {"fig7",
        "wall-friction",
@@ -330,16 +334,16 @@ void write_steadiness(std::ostream& md, const ValidationData& data) {
 void write_runs_table(std::ostream& md, const Study& study,
                       const std::vector<std::optional<std::int64_t>>& ids,
                       const std::vector<v1::RunResult>& runs, const char* missing_run_text) {
-  md << "| point | run | ended | Q (beads/s) | drift (%) | a | b | φ_c | v_c (cm/s) | wall time "
-        "(s) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| point | run | ended | Q (beads/s) | drift (%) | a | b | φ_c | v_c (cm/s) | J_c (cm/s) "
+        "| wall time (s) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < study.points.size(); ++i) {
     const auto run = std::find_if(runs.begin(), runs.end(), [&](const v1::RunResult& r) {
       return ids[i] && r.summary().run_id() == *ids[i];
     });
     if (run == runs.end()) {
       md << "| " << study.points[i].label << " | — | "
-         << (ids[i] ? "not found in the store" : missing_run_text) << " | | | | | | | |\n";
+         << (ids[i] ? "not found in the store" : missing_run_text) << " | | | | | | | | |\n";
       continue;
     }
     const auto& s = run->summary();
@@ -353,6 +357,7 @@ void write_runs_table(std::ostream& md, const Study& study,
        << optional_number(s.has_b(), s.b(), "%.3f") << " | "
        << optional_number(s.has_phi_c(), s.phi_c(), "%.3f") << " | "
        << optional_number(s.has_v_c_cm_s(), s.v_c_cm_s(), "%.1f") << " | "
+       << optional_number(s.has_j_c_cm_s(), s.j_c_cm_s(), "%.1f") << " | "
        << optional_number(true, run->report().wall_time_s(), "%.0f") << " |\n";
   }
 }
