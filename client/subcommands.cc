@@ -300,6 +300,10 @@ Subcommand add_validate(CLI::App& parser) {
   c->add_option("--threads", o->threads,
                 "Threads of the engine, when run here (default: all cores)")
       ->check(CLI::Range(1, 1024));
+  c->add_option("--max-seeds", o->max_seeds,
+                "Seeds in all for the points of claims not resolved, each round one more seed "
+                "(default: the scale's, tiny 2, quick 1, paper 3)")
+      ->check(CLI::Range(1, 5));
   c->add_flag("--quiet", o->quiet, "No progress display on stderr");
   c->add_flag("--report-only", o->report_only,
               "Simulate nothing: write the report from the runs the local store holds (an "

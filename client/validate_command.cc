@@ -512,7 +512,8 @@ void append(ValidationPlan& plan, PointRuns& runs, const ValidationPlan& more_pl
 }  // namespace
 
 int validate_command(const ValidateOptions& o) {
-  const ValidationPlan plan = validation_plan(parse_validation_scale(o.scale));
+  ValidationPlan plan = validation_plan(parse_validation_scale(o.scale));
+  if (o.max_seeds > 0) plan.max_seeds = o.max_seeds;
   const fs::path dir(o.out);
   QueryOptions where;  // where the runs are read back from: the server, or the local store
   where.db = o.db.empty() ? (dir / "runs.sqlite").string() : o.db;

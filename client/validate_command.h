@@ -24,6 +24,9 @@ struct ValidateOptions {
   // of a validation that is still running, or was stopped. The points without a run are listed
   // as not run yet.
   bool report_only = false;
+  // Seeds in all for the points of a claim not resolved (docs/validation.md, "Seeds"); 0: the
+  // scale's own (ValidationPlan::max_seeds).
+  int max_seeds = 0;
 };
 
 // 0 when the report is written and no claim failed (at tiny, whatever the verdicts); 1 when a

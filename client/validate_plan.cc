@@ -185,10 +185,12 @@ ValidationPlan validation_plan(ValidationScale scale) {
                             : kGapsOverD;
   const auto frictions = tiny || quick ? std::vector<double>{0.0, 0.4, 0.8} : kPlateFrictions;
 
-  // Tiny repeats once, so that the pipeline's repeats are tested too; quick once, to stay within
-  // a few hours on 2 cores (a round of the Fig. 2b differences and the Fig. 8 slopes not resolved
-  // is some 17 runs, about an hour); paper twice.
-  ValidationPlan plan{scale, !tiny, "", {}, scale == ValidationScale::paper ? 3 : 2};
+  // Tiny repeats once, so that the pipeline's repeats are tested too. Quick does not, to stay
+  // within a few hours on 2 cores: a round of the points of the Fig. 2b differences and the Fig. 8
+  // slopes not resolved is some 17 runs, over an hour, and narrows each by √2 only
+  // (`--max-seeds` asks for more). Paper repeats twice.
+  const int max_seeds = tiny ? 2 : quick ? 1 : 3;
+  ValidationPlan plan{scale, !tiny, "", {}, max_seeds};
   Study q_of_r{"fig2b", "Fig. 2b and 5: Q(R), v_c(R), φ_c(R), J_c(R) for β = 0°, 30°, 60°", {}};
   for (double beta : {0.0, 30.0, 60.0}) {
     for (double r : radii) q_of_r.points.push_back(point({beta, r, 1.10, 0.23}));
@@ -227,8 +229,8 @@ ValidationPlan validation_plan(ValidationScale scale) {
           "quick: the paper's physics in silos of twice the narrowest width of Mankoc et al. "
           "(2007), W = 2 max(2.5 D, D + 30 d), filled to W/2 (at least 6 cm) and reinjected; "
           "about 0.15 s of flow skipped (7 to 53 blocks of 80 beads), 32 blocks measured; Figs. 7 "
-          "and 8 at μ_w ∈ {0, 0.4, 0.8} × ε ∈ {1.05, 1.15, 1.30} d; the points of claims not "
-          "resolved run once more, with seed 2.";
+          "and 8 at μ_w ∈ {0, 0.4, 0.8} × ε ∈ {1.05, 1.15, 1.30} d; one seed (--max-seeds repeats "
+          "the points of claims not resolved).";
       break;
     case ValidationScale::paper:
       plan.note =

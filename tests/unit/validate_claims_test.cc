@@ -156,7 +156,7 @@ TEST(ValidatePlan, APointRepeatedWithAnotherSeedIsTheSameRunOptionsButTheSeed) {
   EXPECT_EQ(again[0].options.seed, 3u);
   EXPECT_EQ(again[0].options.width, "12cm");  // W = 2 × 2.5 D
   EXPECT_NE(again[0].label.find(", seed 3"), std::string::npos);
-  EXPECT_EQ(quick.max_seeds, 2);
+  EXPECT_EQ(quick.max_seeds, 1);
   EXPECT_EQ(validation_plan(ValidationScale::paper).max_seeds, 3);
 }
 
