@@ -15,7 +15,6 @@
 #include "client/job_counts_display.h"
 #include "client/progress_display.h"
 #include "client/remote.h"
-#include "client/report_text.h"
 #include "client/run_command.h"
 #include "client/run_source.h"
 #include "client/units.h"
@@ -420,8 +419,8 @@ int write_report(const fs::path& path, const ValidationPlan& plan, std::size_t f
   if (!plan.meaningful)
     md << "**Not meaningful:** the verdicts below test the pipeline, not the physics.\n\n";
   if (runs.not_run > 0) {
-    md << "**Interim:** " << runs.not_run
-       << " points have no run yet. A claim with none of its runs is not run; one with some "
+    md << "**Interim:** " << runs.not_run << (runs.not_run == 1 ? " point has" : " points have")
+       << " no run yet. A claim with none of its runs is not run; one with some "
           "gives its verdict on those, which may change.\n\n";
   }
   md << "The claims are those of docs/validation.md, each with its tolerance stated in the code "
