@@ -3,37 +3,22 @@
 #include <cmath>
 #include <cstddef>
 
+#include "core/measure/sample_statistics.h"
+
 namespace siloflow::measure {
-namespace {
-
-struct Mean {
-  double value, error;
-};
-
-Mean mean_of(const std::vector<double>& v, std::size_t first, std::size_t last) {
-  const double n = static_cast<double>(last - first);
-  double sum = 0;
-  for (std::size_t i = first; i < last; ++i) sum += v[i];
-  const double mean = sum / n;
-  double squares = 0;
-  for (std::size_t i = first; i < last; ++i) squares += (v[i] - mean) * (v[i] - mean);
-  return {mean, std::sqrt(squares / (n - 1) / n)};
-}
-
-}  // namespace
-
 std::optional<FlowRateDrift> flow_rate_drift(const std::vector<double>& rates) {
   const std::size_t half = rates.size() / 2;
   if (half < kDriftBlocksPerHalf) return std::nullopt;
-  const Mean early = mean_of(rates, 0, half),
-             late = mean_of(rates, rates.size() - half, rates.size());
-  if (!(early.value > 0) || !std::isfinite(early.value) || !std::isfinite(late.value)) {
+  const double* all = rates.data();
+  const SampleStatistics early = sample_statistics(all, all + half),
+                         late = sample_statistics(all + rates.size() - half, all + rates.size());
+  if (!(early.mean > 0) || !std::isfinite(early.mean) || !std::isfinite(late.mean)) {
     return std::nullopt;
   }
-  const double ratio = late.value / early.value;
-  const double error = std::hypot(late.error / early.value, ratio * early.error / early.value);
+  const double ratio = late.mean / early.mean;
+  const double error = std::hypot(late.sem / early.mean, ratio * early.sem / early.mean);
   if (!std::isfinite(error)) return std::nullopt;
-  return FlowRateDrift{early.value, late.value, ratio - 1, error};
+  return FlowRateDrift{early.mean, late.mean, ratio - 1, error};
 }
 
 bool is_steady(const FlowRateDrift& d) {

@@ -1,7 +1,9 @@
 #include "core/measure/flow_rate_probe.h"
 
-#include <cmath>
 #include <stdexcept>
+#include <vector>
+
+#include "core/measure/sample_statistics.h"
 
 namespace siloflow::measure {
 
@@ -78,19 +80,13 @@ FlowRateResult FlowRateProbe::result() const {
   FlowRateResult r;
   r.blocks = blocks_;
   r.complete = complete();
-  const double n = static_cast<double>(blocks_.size());
   if (blocks_.empty()) return r;
-  double sum = 0.0;
-  for (const auto& b : blocks_) sum += b.rate_beads_per_s;
-  r.mean_beads_per_s = sum / n;
-  if (blocks_.size() > 1) {
-    double ss = 0.0;
-    for (const auto& b : blocks_) {
-      ss += (b.rate_beads_per_s - r.mean_beads_per_s) * (b.rate_beads_per_s - r.mean_beads_per_s);
-    }
-    r.std_beads_per_s = std::sqrt(ss / (n - 1.0));
-  }
-  r.sem_beads_per_s = r.std_beads_per_s / std::sqrt(n);
+  std::vector<double> rates;
+  for (const auto& b : blocks_) rates.push_back(b.rate_beads_per_s);
+  const SampleStatistics q = sample_statistics(rates);
+  r.mean_beads_per_s = q.mean;
+  r.std_beads_per_s = q.std;
+  r.sem_beads_per_s = q.sem;
   r.mass_g_per_s = r.mean_beads_per_s * bead_mass_g_;
   return r;
 }

@@ -3,21 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/measure/sample_statistics.h"
+
 namespace siloflow::measure {
-namespace {
-
-double standard_deviation(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  double mean = 0.0;
-  for (double x : v) mean += x;
-  mean /= static_cast<double>(v.size());
-  double ss = 0.0;
-  for (double x : v) ss += (x - mean) * (x - mean);
-  return std::sqrt(ss / static_cast<double>(v.size() - 1));
-}
-
-}  // namespace
-
 std::vector<VelocityDeviation> velocity_deviations(const std::vector<dem::ExitCrossing>& crossings,
                                                    const std::vector<double>& vx_by_bin,
                                                    const ProfileFit& fit, double radius) {
@@ -51,8 +39,8 @@ Fluctuations velocity_fluctuations(const ExitProfiles& p, const ProfileFit& fit,
   }
   Fluctuations f;
   f.samples = static_cast<int>(dvz.size());
-  f.std_dvx_cm_s = standard_deviation(dvx);
-  f.std_dvz_cm_s = standard_deviation(dvz);
+  f.std_dvx_cm_s = sample_statistics(dvx).std;
+  f.std_dvz_cm_s = sample_statistics(dvz).std;
   double mx = 0, mz = 0;
   for (std::size_t i = 0; i < dvz.size(); ++i) mx += dvx[i], mz += dvz[i];
   mx /= static_cast<double>(dvz.size()), mz /= static_cast<double>(dvz.size());
@@ -67,7 +55,7 @@ Fluctuations velocity_fluctuations(const ExitProfiles& p, const ProfileFit& fit,
   if (szz > 0) f.normality_dvz = shapiro_wilk_subsampled(dvz);
   for (std::size_t k = 0; k < nb; ++k) {
     f.x_over_r.push_back(p.x_over_r[k]);
-    f.std_dvz_by_x.push_back(standard_deviation(dvz_bins[k]));
+    f.std_dvz_by_x.push_back(sample_statistics(dvz_bins[k]).std);
   }
   return f;
 }
@@ -81,7 +69,7 @@ NormalityWithinBins normality_within_bins(const std::vector<VelocityDeviation>& 
     dvz[d.bin].push_back(d.dvz_cm_s);
   }
   auto normal = [&](const std::vector<double>& v) {
-    if (standard_deviation(v) <= 0) return false;  // no spread: not a normal sample either
+    if (sample_statistics(v).std <= 0) return false;  // no spread: not a normal sample either
     return shapiro_wilk_subsampled(v).p_value > significance;
   };
   NormalityWithinBins out;
