@@ -14,6 +14,15 @@ std::string progress_bar(int filled) {
          std::string(static_cast<std::size_t>(kProgressBarWidth - filled), '.') + "]";
 }
 
+std::string discharge_progress_text(double phase_time_s, int blocks_measured, int blocks_wanted,
+                                    double rate_beads_per_s, long long beads_above_exit) {
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "t = %6.3f s  blocks %d/%d  Q = %.0f beads/s  %lld beads above exit", phase_time_s,
+                blocks_measured, blocks_wanted, rate_beads_per_s, beads_above_exit);
+  return text;
+}
+
 void redraw_live_line(std::FILE* terminal, const std::string& text) {
   winsize size{};
   const int columns =
@@ -51,11 +60,10 @@ void ProgressDisplay::on_progress(const protocol::Progress& p) {
     std::snprintf(line, sizeof line, "settling     t = %6.3f s  KE = %.2e erg/bead", p.phase_time_s,
                   p.kinetic_energy_per_bead_erg);
   } else {
-    // Q before the count of beads, so that an 80-column terminal's cut line still shows it.
-    std::snprintf(line, sizeof line,
-                  "discharging  t = %6.3f s  blocks %d/%d  Q = %.0f beads/s  %lld beads above exit",
-                  p.phase_time_s, p.blocks_measured, p.blocks_wanted, p.current_rate_beads_per_s,
-                  static_cast<long long>(p.beads_above_exit));
+    std::snprintf(line, sizeof line, "discharging  %s",
+                  discharge_progress_text(p.phase_time_s, p.blocks_measured, p.blocks_wanted,
+                                          p.current_rate_beads_per_s, p.beads_above_exit)
+                      .c_str());
   }
   if (terminal_) {
     // A bar of the phase's progress: measured blocks while discharging, time while settling.

@@ -265,10 +265,11 @@ int watch_command(Remote& remote, const std::string& job_id, bool json) {
                                ? p.phase_time_s() / std::max(1e-9, p.phase_time_limit_s())
                                : double(p.blocks_measured()) / std::max(1, p.blocks_wanted());
           char line[192];
-          std::snprintf(line, sizeof line,
-                        "%-11s t = %6.3f s  blocks %d/%d  Q = %.0f beads/s  %lld beads above exit",
-                        p.phase().c_str(), p.phase_time_s(), p.blocks_measured(), p.blocks_wanted(),
-                        p.current_rate_beads_per_s(), static_cast<long long>(p.beads_above_exit()));
+          std::snprintf(
+              line, sizeof line, "%-11s %s", p.phase().c_str(),
+              discharge_progress_text(p.phase_time_s(), p.blocks_measured(), p.blocks_wanted(),
+                                      p.current_rate_beads_per_s(), p.beads_above_exit())
+                  .c_str());
           redraw_live_line(
               stdout,
               progress_bar(static_cast<int>(std::clamp(f, 0.0, 1.0) * kProgressBarWidth + 0.5)) +
