@@ -24,6 +24,7 @@ add_executable(unit_tests
   unit/auth_test.cc
   unit/field_limits_test.cc
   unit/event_hub_test.cc
+  unit/read_pool_test.cc
   unit/validate_claims_test.cc
 )
 target_link_libraries(unit_tests PRIVATE siloflow_cli_core siloflow_web GTest::gtest_main)
@@ -36,13 +37,14 @@ gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # The threaded tests alone, for the ThreadSanitizer build (deploy/test.sh): the engine's team of
 # threads (1 and 2 threads bitwise the same, checkpoints), the server's store thread with its
-# scheduler, the web view's event streams. Not built by default, as unit_tests holds the same files;
-# the TSan tree then compiles 4 test files, not 21, and no CLI.
+# scheduler, its read pool beside the writer, the web view's event streams. Not built by default, as
+# unit_tests holds the same files; the TSan tree then compiles 5 test files, not 22, and no CLI.
 add_executable(thread_tests EXCLUDE_FROM_ALL
   unit/determinism_test.cc
   unit/checkpoint_test.cc
   unit/scheduler_test.cc
   unit/event_hub_test.cc
+  unit/read_pool_test.cc
 )
 target_link_libraries(thread_tests PRIVATE siloflow_web GTest::gtest_main)
 siloflow_warnings(thread_tests)

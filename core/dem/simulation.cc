@@ -95,10 +95,10 @@ void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   ts.wall_force[kWallKindCount] = ts.plate_load;
   double max_overlap = ts.plate_overlap;
   DriftOutcome out;
-  pair_loads(b, h, max_overlap);
+  pair_loads(tid, b, h, max_overlap);
   for (std::size_t c0 = h; c0 < e; c0 += kSweepChunk) {
     const std::size_t c1 = std::min(c0 + kSweepChunk, e);
-    pair_loads(c0, c1, max_overlap);
+    pair_loads(tid, c0, c1, max_overlap);
     max_overlap = std::max(max_overlap, wall_forces(ts, c0, c1));
     finish_range(ts, c0, c1, drift, out);
   }
@@ -115,14 +115,18 @@ void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   start_bookkeeping(tid, out, *next_step);
 }
 
-// The pairs owned by beads [first, last) through the lane kernel, in runs of consecutive slots (a
-// ring wraps at most once in a run).
-void Simulation::Impl::pair_loads(std::size_t first, std::size_t last, double& max_overlap) {
+// The pairs owned by beads [first, last) through the lane kernel, in runs of consecutive slots:
+// a head's slots are consecutive, a ring's up to its end, where it wraps (at most once in a run).
+// The runs' lengths are computed, not found by comparing every pair's slot with the last: that
+// scan was 5 % of a step (perf, standard bed, one thread, AVX-512 Zen 5).
+void Simulation::Impl::pair_loads(int tid, std::size_t first, std::size_t last,
+                                  double& max_overlap) {
+  const auto t = static_cast<std::size_t>(tid);
   const std::size_t end_pair = pair_offset[last];
   for (std::size_t p = pair_offset[first]; p < end_pair;) {
     const std::size_t slot = pair_slot[p];
-    std::size_t run = 1;
-    while (p + run < end_pair && pair_slot[p + run] == slot + run) ++run;
+    const std::size_t run =
+        slot < ring_begin[t] ? end_pair - p : std::min(end_pair - p, ring_end[t] - slot);
     max_overlap = std::max(max_overlap, pair_forces(c, dt, motion.data(), pairs, p, p + run,
                                                     pairs.load.data() + slot));
     p += run;
@@ -157,8 +161,8 @@ void Simulation::Impl::finish_range(ThreadScratch& ts, std::size_t first, std::s
   }
 }
 
-// After a new list: each thread's head, the slot of every pair's load, and the incidence table
-// that reads them. A thread's ring holds as many loads as are written, in its sweep, between a
+// After a new list: each thread's head, the slot of every pair's load, the incidence table
+// that reads them, and the beads near a wall. A thread's ring holds as many loads as are written, in its sweep, between a
 // load and the last time a bead reads it: the bead's chunk, or a later thread's head.
 void Simulation::Impl::lay_out_pair_loads() {
   const auto nt = static_cast<std::size_t>(team.size());
@@ -172,6 +176,8 @@ void Simulation::Impl::lay_out_pair_loads() {
     head_end[t] = std::min(h, end(ti));
   }
   pair_slot.resize(pairs.size());
+  ring_begin.assign(nt, 0);
+  ring_end.assign(nt, 0);
   std::size_t next = 0;
   for (std::size_t t = 0; t < nt; ++t) {
     const std::size_t b = begin(static_cast<int>(t)), h = head_end[t], e = end(static_cast<int>(t));
@@ -192,9 +198,15 @@ void Simulation::Impl::lay_out_pair_loads() {
     for (std::size_t p = first; p < last; ++p) {
       pair_slot[p] = static_cast<std::uint32_t>(next + (p - first) % size);
     }
+    ring_begin[t] = next;
     next += size;
+    ring_end[t] = next;
   }
   pairs.load.assign(next + 1, PairLoad{});  // the last one stays zero
+  near_wall.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (wall_seg[i * kWallSlots] >= 0) near_wall.push_back(static_cast<std::uint32_t>(i));
+  }
   incidences.build(pairs, n, pair_slot, static_cast<std::uint32_t>(next));
 }
 
@@ -221,8 +233,11 @@ void Simulation::Impl::start_bookkeeping(int tid, const DriftOutcome& out, std::
 double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size_t e) {
   double max_overlap = 0.0;
   const double rad = c.radius_cm, mu = c.friction;
-  for (std::size_t i = b; i < e; ++i) {
-    if (wall_seg[i * kWallSlots] < 0) continue;
+  // Only the few beads near a wall (some 3 %), not a scan of every bead's segments: that was a
+  // third of this function's time.
+  const auto from = std::lower_bound(near_wall.begin(), near_wall.end(), b);
+  for (auto at = from; at != near_wall.end() && *at < e; ++at) {
+    const std::size_t i = *at;
     const MotionState& mi = motion[i];
     const Vec3 ri{mi.x, mi.y, mi.z}, vi{mi.vx, mi.vy, mi.vz}, wi{mi.wx, mi.wy, mi.wz};
     Vec3 force{fx[i], fy[i], fz[i]}, torque{tx[i], ty[i], tz[i]};

@@ -96,6 +96,7 @@ struct Simulation::Impl {
   std::vector<double> x0, z0;                           // positions at the last rebuild
   std::vector<std::int8_t> wall_seg;                    // n × detail::kWallSlots, −1 = empty
   std::vector<double> wall_xi;                          // n × detail::kWallSlots × 3
+  std::vector<std::uint32_t> near_wall;                 // beads with a wall segment, in order
   std::vector<double> plate_sx, plate_sy, plate_sz;     // the spring of the plate contact
 
   // Half neighbour list (CSR by owner) with each pair's spring and its last force and torque,
@@ -107,6 +108,7 @@ struct Simulation::Impl {
   // its head, reused chunk after chunk once no bead needs a record any more, and a slot each for
   // its head's pairs; the last slot stays zero.
   std::vector<std::size_t> head_end;     // per thread
+  std::vector<std::size_t> ring_begin, ring_end;  // per thread: its ring's slots
   std::vector<std::uint32_t> pair_slot;  // per pair
 
   // Rebuild scratch.
@@ -146,11 +148,11 @@ struct Simulation::Impl {
   void integrate_first(int tid, std::int64_t step_now);
   // The rest of the step, and the first half of next_step when there is one.
   void sweep(int tid, std::optional<std::int64_t> next_step);
-  void pair_loads(std::size_t first_bead, std::size_t last_bead, double& max_overlap);
+  void pair_loads(int tid, std::size_t first_bead, std::size_t last_bead, double& max_overlap);
   void finish_range(detail::ThreadScratch& ts, std::size_t first, std::size_t last, bool drift,
                     DriftOutcome& out);
   double wall_forces(detail::ThreadScratch& ts, std::size_t first, std::size_t last);
-  void lay_out_pair_loads();  // after a new list: heads, rings, incidence table
+  void lay_out_pair_loads();  // after a new list: heads, rings, incidence table, near_wall
   bool overlap_exceeded() const;
   void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now);
   void watch_crossings(int tid);
