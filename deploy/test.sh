@@ -41,8 +41,7 @@ SILOFLOWD="$PWD/build-asan/server/siloflowd" SILOFLOW_CLI="$PWD/build-asan/clien
 
 # ThreadSanitizer over the engine's team of threads (1 and 2 threads bitwise the same, checkpoints)
 # the server's store thread with its scheduler, its read pool beside the writer, and the web view's
-# event streams. A report fails
-# the run (exit status 66).
+# event streams. A report fails the run (exit status 66).
 # Some kernels' address-space layout (vm.mmap_rnd_bits above 28) defeats GCC 12's TSan runtime:
 # a two-line program says whether this host can run it at all.
 tsan_probe=$(mktemp -d)
