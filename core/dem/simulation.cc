@@ -162,8 +162,9 @@ void Simulation::Impl::finish_range(ThreadScratch& ts, std::size_t first, std::s
 }
 
 // After a new list: each thread's head, the slot of every pair's load, the incidence table
-// that reads them, and the beads near a wall. A thread's ring holds as many loads as are written, in its sweep, between a
-// load and the last time a bead reads it: the bead's chunk, or a later thread's head.
+// that reads them, and the beads near a wall. A thread's ring holds as many loads as are written,
+// in its sweep, between a load and the last time a bead reads it: the bead's chunk, or a later
+// thread's head.
 void Simulation::Impl::lay_out_pair_loads() {
   const auto nt = static_cast<std::size_t>(team.size());
   head_end.assign(nt, 0);

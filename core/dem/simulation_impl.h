@@ -107,9 +107,9 @@ struct Simulation::Impl {
   // Where each pair's load goes (Impl::sweep): per thread, a ring for the pairs of the beads past
   // its head, reused chunk after chunk once no bead needs a record any more, and a slot each for
   // its head's pairs; the last slot stays zero.
-  std::vector<std::size_t> head_end;     // per thread
+  std::vector<std::size_t> head_end;              // per thread
   std::vector<std::size_t> ring_begin, ring_end;  // per thread: its ring's slots
-  std::vector<std::uint32_t> pair_slot;  // per pair
+  std::vector<std::uint32_t> pair_slot;           // per pair
 
   // Rebuild scratch.
   std::vector<std::uint32_t> order, old_to_new, cell_of, cell_start, counts;

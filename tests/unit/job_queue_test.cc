@@ -2,9 +2,8 @@
 #include "storage/job_queue.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
+#include "tests/unit/temp_store.h"
 
 namespace siloflow::storage {
 namespace {
@@ -12,18 +11,14 @@ namespace {
 class JobQueueTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    path_ = (std::filesystem::temp_directory_path() /
-             ("siloflow_jobs_" + std::to_string(getpid()) + "_" +
-              ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sqlite"))
-                .string();
-    std::filesystem::remove(path_);
+    path_ = siloflow::testing::temp_store_path("siloflow_jobs_");
     store_ = std::make_unique<RunStore>(path_);
     queue_ = std::make_unique<JobQueue>(*store_);
   }
   void TearDown() override {
     queue_.reset();
     store_.reset();
-    for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + s);
+    siloflow::testing::remove_store_files(path_);
   }
   static NewJob job(const std::string& key, const std::string& owner = "ana",
                     const std::string& request = "", int priority = 0) {
@@ -212,10 +207,7 @@ TEST(JobStates, TerminalSetTransitionsAndNames) {
 
 // A job ends only in a terminal state; anything else is a programming error, refused.
 TEST(JobStates, FinishRefusesAStateThatIsNotTerminal) {
-  const auto path = (std::filesystem::temp_directory_path() /
-                     ("siloflow_states_" + std::to_string(::getpid()) + ".sqlite"))
-                        .string();
-  std::filesystem::remove(path);
+  const std::string path = siloflow::testing::temp_store_path("siloflow_states_");
   {
     RunStore store(path);
     JobQueue queue(store);
@@ -226,7 +218,7 @@ TEST(JobStates, FinishRefusesAStateThatIsNotTerminal) {
     EXPECT_THROW(queue.finish("L", v1::JOB_STATE_RUNNING, nullptr, ""), StoreError);
     EXPECT_EQ(queue.by_lease("L")->state, v1::JOB_STATE_LEASED);
   }
-  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+  siloflow::testing::remove_store_files(path);
 }
 
 }  // namespace

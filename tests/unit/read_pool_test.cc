@@ -4,15 +4,14 @@
 #include "server/read_pool.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <atomic>
-#include <filesystem>
 #include <map>
 #include <mutex>
 #include <thread>
 #include <vector>
 
+#include "tests/unit/temp_store.h"
 #include "wire/job_key.h"
 
 namespace siloflow::server {
@@ -20,16 +19,8 @@ namespace {
 
 class ReadPoolTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    path_ = (std::filesystem::temp_directory_path() /
-             ("siloflow_read_pool_" + std::to_string(::getpid()) + "_" +
-              ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sqlite"))
-                .string();
-    std::filesystem::remove(path_);
-  }
-  void TearDown() override {
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
-  }
+  void SetUp() override { path_ = testing::temp_store_path("siloflow_read_pool_"); }
+  void TearDown() override { testing::remove_store_files(path_); }
   static v1::RunReport report(double radius_cm) {
     v1::RunReport r;
     r.set_engine_version("0.1.0");

@@ -3,12 +3,11 @@
 #include "storage/run_store.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
 #include <set>
 
 #include "storage/run_columns.h"
+#include "tests/unit/temp_store.h"
 #include "wire/job_key.h"
 
 namespace siloflow::storage {
@@ -16,16 +15,8 @@ namespace {
 
 class RunStoreTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    path_ = (std::filesystem::temp_directory_path() /
-             ("siloflow_store_" + std::to_string(::getpid()) + "_" +
-              ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sqlite"))
-                .string();
-    std::filesystem::remove(path_);
-  }
-  void TearDown() override {
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
-  }
+  void SetUp() override { path_ = siloflow::testing::temp_store_path("siloflow_store_"); }
+  void TearDown() override { siloflow::testing::remove_store_files(path_); }
   // A measured run's report, with a velocity fit and no solid-fraction fit.
   static v1::RunReport report(double beta, double radius, double gap, double mu_w) {
     v1::RunReport r;
