@@ -32,9 +32,10 @@ class ReadPoolTest : public ::testing::Test {
   std::string path_;
 };
 
-// 20 runs committed one by one while the pool's two threads answer 60 reads: each read sees a
-// whole number of commits (0 to 20, never a run half written), each thread's own reads never see
-// the count go back, every task runs once, and the reads posted after the last commit see all 20.
+// 20 runs committed one by one while the pool's two threads answer 60 reads: each read counts 0 to
+// 20 runs, never fewer than its thread counted before; every row it lists has its whole report
+// (a run is never seen half written); every task runs once; the reads posted after the last
+// commit see all 20.
 TEST_F(ReadPoolTest, ReadsBesideTheWriterSeeWholeCommitsAndEveryTaskRunsOnce) {
   constexpr int kRuns = 20, kReads = 60;
   storage::RunStore writer(path_);  // opens and migrates the store before any reader
@@ -54,6 +55,11 @@ TEST_F(ReadPoolTest, ReadsBesideTheWriterSeeWholeCommitsAndEveryTaskRunsOnce) {
         const std::int64_t count = connection.store().run_count();
         const auto rows = connection.store().query_all({});
         EXPECT_GE(static_cast<std::int64_t>(rows.size()), count);  // read later, never fewer
+        for (const auto& row : rows) {
+          const auto run = connection.store().get(row.run_id());
+          ASSERT_TRUE(run.has_value()) << "run " << row.run_id() << " listed without its report";
+          EXPECT_EQ(run->summary().orifice_radius_cm(), row.orifice_radius_cm());
+        }
         std::lock_guard lock(seen_mutex);
         seen.push_back(count);
         std::int64_t& last = last_seen[std::this_thread::get_id()];
