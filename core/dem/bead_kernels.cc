@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <initializer_list>
 #include <type_traits>
 
 #include "core/dem/contact_law.h"
@@ -307,6 +308,26 @@ template <typename T>
   }
 }
 
+// How far ahead kick_and_drift asks for its streams: every eighth bead, one cache line of each of
+// its 20 arrays of doubles and the 9 lines of eight motion records it writes, 32 beads ahead. The
+// paper bed's 44 MB of hot state streams from memory in some two dozen arrays at once, more than
+// the hardware's prefetchers follow: 1.2 × 10⁵ beads, one thread, `--scale=0.3`, six pairs run in
+// turn on the Zen 5 machine, 52.5–68.6 ns per particle-step without, 46.8–55.0 with (every pair
+// faster; 8, 16, 24, 48, 64, 96 and 128 beads ahead gave less, or a slowdown at 128).
+constexpr std::size_t kPrefetchAhead = 32;
+
+[[gnu::always_inline]] inline void prefetch_streams(const BeadArrays& b, std::size_t j) {
+  for (const double* p : std::initializer_list<const double*>{
+           b.x,  b.y,  b.z,  b.vx, b.vy, b.vz,       b.wx,       b.wy,       b.wz, b.fx,
+           b.fy, b.fz, b.tx, b.ty, b.tz, b.plate_sx, b.plate_sy, b.plate_sz, b.x0, b.z0}) {
+    __builtin_prefetch(p + j);
+  }
+  const char* motion = reinterpret_cast<const char*>(b.motion + j);
+  for (std::size_t line = 0; line < 8 * sizeof(MotionState); line += 64) {
+    __builtin_prefetch(motion + line, 1);
+  }
+}
+
 }  // namespace
 
 SILOFLOW_KERNEL
@@ -376,6 +397,7 @@ DriftOutcome kick_and_drift(const ContactConstants& constants, double dt, const 
   std::size_t next_watched = 0;
   std::size_t i = first;
   for (; i + kLanes <= last; i += kLanes) {
+    if ((i & 7) == 0 && i + kPrefetchAhead < last) prefetch_streams(beads, i + kPrefetchAhead);
     const StepLoad<Lanes> end = kick_block<Lanes>(in, f, t, v, w, i);
     report_watched(end, beads, i, watch, watch_count, next_watched, watched);
     drift_block(c, dt, domain, beads, i, end, lanes, crossings, first_outside);
