@@ -39,11 +39,10 @@ Fluctuations velocity_fluctuations(const ExitProfiles& p, const ProfileFit& fit,
   }
   Fluctuations f;
   f.samples = static_cast<int>(dvz.size());
-  f.std_dvx_cm_s = sample_statistics(dvx).std;
-  f.std_dvz_cm_s = sample_statistics(dvz).std;
-  double mx = 0, mz = 0;
-  for (std::size_t i = 0; i < dvz.size(); ++i) mx += dvx[i], mz += dvz[i];
-  mx /= static_cast<double>(dvz.size()), mz /= static_cast<double>(dvz.size());
+  const SampleStatistics x = sample_statistics(dvx), z = sample_statistics(dvz);
+  f.std_dvx_cm_s = x.std;
+  f.std_dvz_cm_s = z.std;
+  const double mx = x.mean, mz = z.mean;
   double sxz = 0, sxx = 0, szz = 0;
   for (std::size_t i = 0; i < dvz.size(); ++i) {
     sxz += (dvx[i] - mx) * (dvz[i] - mz);
