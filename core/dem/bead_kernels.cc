@@ -1,4 +1,4 @@
-// The bead kernels (force_kernels.h): the first half-kick, the drift and the plate contacts; the
+// The bead kernels (force_kernels.h): the first half-kick and the drift; the plate contacts and the
 // second half-kick; and the two fused, bead by bead, kLanes beads at a time.
 #include <algorithm>
 #include <cmath>
@@ -10,6 +10,7 @@
 #include "core/dem/contact_law.h"
 #include "core/dem/force_kernels.h"
 #include "core/dem/kernel_target.h"
+#include "core/dem/motion_lanes.h"
 #include "core/dem/simd.h"
 
 namespace siloflow::dem {
@@ -117,8 +118,9 @@ struct DriftAccumulator {
   Vec3T<T> plate_load{};
 };
 
-// The bead's force f and torque t of the last step and its velocities v, w at its end: from the
-// arrays, or straight from the second half-kick when the two are fused (kick_and_drift).
+// The bead's force f and torque t and its velocities v, w after the second half-kick: from the
+// arrays where a call to advance starts, or straight from the kick when the two are fused
+// (kick_and_drift).
 template <typename T>
 struct StepLoad {
   Vec3T<T> f, t, v, w;
@@ -136,22 +138,31 @@ template <typename T>
           load3_at<T>(a.vx, a.vy, a.vz, i), load3_at<T>(a.wx, a.wy, a.wz, i)};
 }
 
+// The motion record of bead i (T = double) or of kLanes beads from i.
 template <typename T>
-[[gnu::always_inline]] inline void drift_block(const ContactConstants& c, double dt,
-                                               const Domain& dom, const BeadArrays& a,
-                                               std::size_t i, const StepLoad<T>& last,
-                                               DriftAccumulator<T>& acc,
+[[gnu::always_inline]] inline MotionT<T> load_motion(const MotionState* m, std::size_t i) {
+  if constexpr (std::is_same_v<T, double>) {
+    const MotionState& s = m[i];
+    return {{s.x, s.y, s.z}, {s.vx, s.vy, s.vz}, {s.wx, s.wy, s.wz}};
+  } else {
+    return motion_lanes(m[i], m[i + 1], m[i + 2], m[i + 3]);
+  }
+}
+
+// The first half-kick and the drift from the position r_now, and the motion record written.
+template <typename T>
+[[gnu::always_inline]] inline void drift_block(double dt, const Domain& dom, const BeadArrays& a,
+                                               std::size_t i, const Vec3T<T>& r_now,
+                                               const StepLoad<T>& last, DriftAccumulator<T>& acc,
                                                std::vector<CrossingCandidate>& crossings,
                                                std::optional<std::size_t>& first_outside) {
   constexpr int lanes = width_of<T>();
-  const double hk = dom.kick_per_force, hr = dom.kick_per_torque, rad = c.radius_cm;
+  const double hk = dom.kick_per_force, hr = dom.kick_per_torque;
   const Vec3T<T> f = last.f, t = last.t;
   const Vec3T<T> v = last.v + hk * f, w = last.w + hr * t;
-  const Vec3T<T> r{load_at<T>(a.x + i) + dt * v.x, load_at<T>(a.y + i) + dt * v.y,
-                   load_at<T>(a.z + i) + dt * v.z};
+  const Vec3T<T> r{r_now.x + dt * v.x, r_now.y + dt * v.y, r_now.z + dt * v.z};
   store_at(a.vx + i, v.x), store_at(a.vy + i, v.y), store_at(a.vz + i, v.z);
   store_at(a.wx + i, w.x), store_at(a.wy + i, w.y), store_at(a.wz + i, w.z);
-  store_at(a.x + i, r.x), store_at(a.y + i, r.y), store_at(a.z + i, r.z);
   // Predicted velocities at t + dt, from the last force, for the velocity-dependent forces.
   const Vec3T<T> pv = v + hk * f, pw = w + hr * t;
   store_motion(a.motion + i, r, pv, pw);
@@ -176,13 +187,31 @@ template <typename T>
                            lane(v.x, k) - hk * lane(f.x, k), lane(v.z, k) - hk * lane(f.z, k)});
     }
   }
-  // The plates at t + dt.
+}
+
+// A bead's own contacts at t + dt: with the plates, and with the walls where it is near one.
+template <typename T>
+struct OwnLoad {
+  Vec3T<T> f, t;
+};
+
+// The plate contact at the motion record's position and velocities (a bead touches at most one
+// plate, the gap being wider than a bead); its spring stored, its load and overlap accumulated.
+// Computed in the kick, from the record the drift wrote, rather than right after the drift: its
+// force and torque then never go to memory and back.
+template <typename T>
+[[gnu::always_inline]] inline OwnLoad<T> plate_block(const ContactConstants& c, double dt,
+                                                     const Domain& dom, const BeadArrays& a,
+                                                     std::size_t i, const MotionT<T>& m,
+                                                     DriftAccumulator<T>& acc) {
+  const double rad = c.radius_cm;
+  const Vec3T<T>& r = m.r;
   const auto near_plate = r.y < rad;  // y = 0; else perhaps y = gap
   const auto touch = or_masks(near_plate, r.y > dom.gap_cm - rad);
   const T zero{}, one = zero + 1.0;
   const AlongY<T> n{select(near_plate, one, -one)};
   const T overlap = select(near_plate, rad - r.y, r.y - (dom.gap_cm - rad));
-  const Vec3T<T> u = pv - rad * cross(pw, n);
+  const Vec3T<T> u = m.v - rad * cross(m.w, n);
   Vec3T<T> s{load_at<T>(a.plate_sx + i), load_at<T>(a.plate_sy + i), load_at<T>(a.plate_sz + i)};
   const ContactForceT<T> cf = contact_force(c, n, overlap, u, s, c.plate_friction, dt);
   const Vec3T<T> torque = rad * cross(cf.tangential, n);
@@ -191,12 +220,36 @@ template <typename T>
   store_at(a.plate_sz + i, select(touch, s.z, zero));
   const Vec3T<T> force{select(touch, cf.force.x, zero), select(touch, cf.force.y, zero),
                        select(touch, cf.force.z, zero)};
-  store_at(a.fx + i, force.x), store_at(a.fy + i, force.y), store_at(a.fz + i, force.z);
-  store_at(a.tx + i, select(touch, torque.x, zero));
-  store_at(a.ty + i, select(touch, torque.y, zero));
-  store_at(a.tz + i, select(touch, torque.z, zero));
   acc.plate_load = acc.plate_load - force;
   acc.max_overlap = max_of(acc.max_overlap, select(touch, overlap, zero));
+  return {force,
+          {select(touch, torque.x, zero), select(touch, torque.y, zero),
+           select(touch, torque.z, zero)}};
+}
+
+[[gnu::always_inline]] inline void add_to_lane(double& v, int, double x) {
+  v = v + x;
+}
+[[gnu::always_inline]] inline void add_to_lane(Lanes& v, int k, double x) {
+  v[k] = v[k] + x;
+}
+
+// The walls' loads of the beads near one that fall in [i, i + lanes), added lane by lane to the
+// plate's, segment by segment: the order they were always summed in.
+template <typename T>
+[[gnu::always_inline]] inline void add_walls(const KickExtras& in, std::size_t i, std::size_t& next,
+                                             OwnLoad<T>& own) {
+  constexpr std::size_t lanes = width_of<T>();
+  for (; next < in.wall_count && in.wall_bead[next] < i + lanes; ++next) {
+    const int k = static_cast<int>(in.wall_bead[next] - i);
+    const WallLoad& w = in.wall_load[next];
+    for (int s = 0; s < w.count; ++s) {
+      add_to_lane(own.f.x, k, w.force[s][0]), add_to_lane(own.f.y, k, w.force[s][1]);
+      add_to_lane(own.f.z, k, w.force[s][2]);
+      add_to_lane(own.t.x, k, w.torque[s][0]), add_to_lane(own.t.y, k, w.torque[s][1]);
+      add_to_lane(own.t.z, k, w.torque[s][2]);
+    }
+  }
 }
 
 // A drift pass's accumulators, into its outcome.
@@ -260,12 +313,12 @@ struct KickInput {
 }
 
 // The second half-kick of one bead (T = double) or of kLanes consecutive beads (T = Lanes): the
-// step's force (plates and walls, then the pairs in incidence order, then the weight) and torque,
+// step's force (plate and walls, then the pairs in incidence order, then the weight) and torque,
 // and the velocities at the end of the step. Nothing is stored.
 template <typename T>
-[[gnu::always_inline]] inline StepLoad<T> kick_block(const KickInput& in, const double* const* f,
-                                                     const double* const* t, const double* const* v,
-                                                     const double* const* w, std::size_t i) {
+[[gnu::always_inline]] inline StepLoad<T> kick_block(const KickInput& in, const double* const* v,
+                                                     const double* const* w, std::size_t i,
+                                                     const OwnLoad<T>& own) {
   Vec3T<T> pf, pt;
   if constexpr (std::is_same_v<T, double>) {
     PairSum sum;
@@ -277,9 +330,9 @@ template <typename T>
     pair_sums(in, i, pf, pt);
   }
   StepLoad<T> out;
-  out.f = load3_at<T>(f[0], f[1], f[2], i) + pf;
+  out.f = own.f + pf;
   out.f.z = out.f.z - in.weight;
-  out.t = load3_at<T>(t[0], t[1], t[2], i) + pt;
+  out.t = own.t + pt;
   out.v = load3_at<T>(v[0], v[1], v[2], i) + in.kick_per_force * out.f;
   out.w = load3_at<T>(w[0], w[1], w[2], i) + in.kick_per_torque * out.t;
   return out;
@@ -295,31 +348,51 @@ template <typename T>
   store_at(w[0] + i, s.w.x), store_at(w[1] + i, s.w.y), store_at(w[2] + i, s.w.z);
 }
 
-// The end of the step of the watched beads that fall in [i, i + lanes).
+// The end of the step of the watched beads that fall in [i, i + lanes); z: before the drift.
 template <typename T>
-[[gnu::always_inline]] inline void report_watched(const StepLoad<T>& s, const BeadArrays& a,
-                                                  std::size_t i, const std::uint32_t* watch,
-                                                  std::size_t count, std::size_t& next,
-                                                  StepEnd* out) {
+[[gnu::always_inline]] inline void report_watched(const StepLoad<T>& s, const T& z, std::size_t i,
+                                                  const Watch& watch, std::size_t& next) {
   constexpr std::size_t lanes = width_of<T>();
-  for (; next < count && watch[next] < i + lanes; ++next) {
-    const int k = static_cast<int>(watch[next] - i);
-    out[next] = {lane(s.v.x, k), lane(s.v.z, k), a.z[watch[next]]};  // z: not yet drifted
+  for (; next < watch.count && watch.bead[next] < i + lanes; ++next) {
+    const int k = static_cast<int>(watch.bead[next] - i);
+    watch.out[next] = {lane(s.v.x, k), lane(s.v.z, k), lane(z, k)};
   }
 }
 
+// Where a sweep's kick is, bead by bead: the next wall load and watched bead to look at.
+struct KickCursor {
+  std::size_t wall = 0, watched = 0;
+};
+
+// One block of a kick: the motion record, the bead's own contacts, the pairs' loads and the kick.
+template <typename T>
+[[gnu::always_inline]] inline StepLoad<T> kick_at(const ContactConstants& c, double dt,
+                                                  const Domain& dom, const BeadArrays& a,
+                                                  const KickInput& in, const KickExtras& extras,
+                                                  const Watch& watch, std::size_t i,
+                                                  const MotionT<T>& m, DriftAccumulator<T>& acc,
+                                                  KickCursor& at) {
+  const double* const v[3] = {a.vx, a.vy, a.vz};
+  const double* const w[3] = {a.wx, a.wy, a.wz};
+  OwnLoad<T> own = plate_block(c, dt, dom, a, i, m, acc);
+  add_walls(extras, i, at.wall, own);
+  const StepLoad<T> end = kick_block<T>(in, v, w, i, own);
+  report_watched(end, m.r.z, i, watch, at.watched);
+  return end;
+}
+
 // How far ahead kick_and_drift asks for its streams: every eighth bead, one cache line of each of
-// its 20 arrays of doubles and the 9 lines of eight motion records it writes, 32 beads ahead. The
-// paper bed's 44 MB of hot state streams from memory in some two dozen arrays at once, more than
-// the hardware's prefetchers follow: 1.2 × 10⁵ beads, one thread, `--scale=0.3`, six pairs run in
-// turn on the Zen 5 machine, 52.5–68.6 ns per particle-step without, 46.8–55.0 with (every pair
-// faster; 8, 16, 24, 48, 64, 96 and 128 beads ahead gave less, or a slowdown at 128).
+// its 11 arrays of doubles and the 9 lines of eight motion records it reads and writes, 32 beads
+// ahead. The paper bed's hot state streams from memory in a dozen arrays at once, more than the
+// hardware's prefetchers follow. Measured with the 20 arrays the kernel streamed before the plate
+// contact moved into the kick (1.2 × 10⁵ beads, one thread, `--scale=0.3`, six pairs run in turn on
+// the Zen 5 machine): 52.5–68.6 ns per particle-step without, 46.8–55.0 with (every pair faster; 8,
+// 16, 24, 48, 64, 96 and 128 beads ahead gave less, or a slowdown at 128).
 constexpr std::size_t kPrefetchAhead = 32;
 
 [[gnu::always_inline]] inline void prefetch_streams(const BeadArrays& b, std::size_t j) {
   for (const double* p : std::initializer_list<const double*>{
-           b.x,  b.y,  b.z,  b.vx, b.vy, b.vz,       b.wx,       b.wy,       b.wz, b.fx,
-           b.fy, b.fz, b.tx, b.ty, b.tz, b.plate_sx, b.plate_sy, b.plate_sz, b.x0, b.z0}) {
+           b.vx, b.vy, b.vz, b.wx, b.wy, b.wz, b.plate_sx, b.plate_sy, b.plate_sz, b.x0, b.z0}) {
     __builtin_prefetch(p + j);
   }
   const char* motion = reinterpret_cast<const char*>(b.motion + j);
@@ -328,24 +401,28 @@ constexpr std::size_t kPrefetchAhead = 32;
   }
 }
 
+KickInput kick_input(const Domain& domain, const PairArrays& pairs,
+                     const IncidenceTable& incidences, const KickExtras& extras) {
+  return {pairs.load.data(),     incidences.entry.data(), incidences.width,
+          domain.kick_per_force, domain.kick_per_torque,  extras.weight_dyn};
+}
+
 }  // namespace
 
 SILOFLOW_KERNEL
-DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, const Domain& domain,
-                              const BeadArrays& beads, std::size_t first, std::size_t last,
-                              std::vector<CrossingCandidate>& crossings) {
-  const ContactConstants c = constants;  // in registers (see pair_forces)
+DriftOutcome drift(double dt, const Domain& domain, const BeadArrays& beads, std::size_t first,
+                   std::size_t last, std::vector<CrossingCandidate>& crossings) {
   DriftAccumulator<Lanes> lanes;
   DriftAccumulator<double> tail;
   std::optional<std::size_t> first_outside;
   std::size_t i = first;
   for (; i + kLanes <= last; i += kLanes) {
-    drift_block(c, dt, domain, beads, i, load_step<Lanes>(beads, i), lanes, crossings,
-                first_outside);
+    drift_block(dt, domain, beads, i, load_motion<Lanes>(beads.motion, i).r,
+                load_step<Lanes>(beads, i), lanes, crossings, first_outside);
   }
   for (; i < last; ++i) {
-    drift_block(c, dt, domain, beads, i, load_step<double>(beads, i), tail, crossings,
-                first_outside);
+    drift_block(dt, domain, beads, i, load_motion<double>(beads.motion, i).r,
+                load_step<double>(beads, i), tail, crossings, first_outside);
   }
   DriftOutcome out;
   reduce_into(out, lanes), reduce_into(out, tail);
@@ -354,58 +431,56 @@ DriftOutcome drift_and_plates(const ContactConstants& constants, double dt, cons
 }
 
 SILOFLOW_KERNEL
-void second_half_kick(const Domain& domain, const BeadArrays& a, const PairArrays& pairs,
-                      const IncidenceTable& incidences, double weight, std::size_t first,
-                      std::size_t last, const std::uint32_t* watch, std::size_t watch_count,
-                      StepEnd* watched) {
-  const KickInput in{pairs.load.data(),     incidences.entry.data(), incidences.width,
-                     domain.kick_per_force, domain.kick_per_torque,  weight};
+DriftOutcome second_half_kick(const ContactConstants& constants, double dt, const Domain& domain,
+                              const BeadArrays& a, const PairArrays& pairs,
+                              const IncidenceTable& incidences, const KickExtras& extras,
+                              std::size_t first, std::size_t last, const Watch& watch) {
+  const ContactConstants c = constants;  // in registers (see pair_forces)
+  const KickInput in = kick_input(domain, pairs, incidences, extras);
   double* const f[3] = {a.fx, a.fy, a.fz};
   double* const t[3] = {a.tx, a.ty, a.tz};
   double* const v[3] = {a.vx, a.vy, a.vz};
   double* const w[3] = {a.wx, a.wy, a.wz};
-  std::size_t next_watched = 0;
+  DriftAccumulator<Lanes> lanes;
+  DriftAccumulator<double> tail;
+  KickCursor at;
   std::size_t i = first;
   for (; i + kLanes <= last; i += kLanes) {
-    const StepLoad<Lanes> end = kick_block<Lanes>(in, f, t, v, w, i);
-    report_watched(end, a, i, watch, watch_count, next_watched, watched);
-    store_step(f, t, v, w, i, end);
+    const MotionT<Lanes> m = load_motion<Lanes>(a.motion, i);
+    store_step(f, t, v, w, i, kick_at(c, dt, domain, a, in, extras, watch, i, m, lanes, at));
   }
   for (; i < last; ++i) {
-    const StepLoad<double> end = kick_block<double>(in, f, t, v, w, i);
-    report_watched(end, a, i, watch, watch_count, next_watched, watched);
-    store_step(f, t, v, w, i, end);
+    const MotionT<double> m = load_motion<double>(a.motion, i);
+    store_step(f, t, v, w, i, kick_at(c, dt, domain, a, in, extras, watch, i, m, tail, at));
   }
+  DriftOutcome out;
+  reduce_into(out, lanes), reduce_into(out, tail);
+  return out;
 }
 
 SILOFLOW_KERNEL
 DriftOutcome kick_and_drift(const ContactConstants& constants, double dt, const Domain& domain,
                             const BeadArrays& beads, const PairArrays& pairs,
-                            const IncidenceTable& incidences, double weight, std::size_t first,
-                            std::size_t last, const std::uint32_t* watch, std::size_t watch_count,
-                            StepEnd* watched, std::vector<CrossingCandidate>& crossings) {
+                            const IncidenceTable& incidences, const KickExtras& extras,
+                            std::size_t first, std::size_t last, const Watch& watch,
+                            std::vector<CrossingCandidate>& crossings) {
   const ContactConstants c = constants;  // in registers (see pair_forces)
-  const KickInput in{pairs.load.data(),     incidences.entry.data(), incidences.width,
-                     domain.kick_per_force, domain.kick_per_torque,  weight};
-  const double* const f[3] = {beads.fx, beads.fy, beads.fz};
-  const double* const t[3] = {beads.tx, beads.ty, beads.tz};
-  const double* const v[3] = {beads.vx, beads.vy, beads.vz};
-  const double* const w[3] = {beads.wx, beads.wy, beads.wz};
+  const KickInput in = kick_input(domain, pairs, incidences, extras);
   DriftAccumulator<Lanes> lanes;
   DriftAccumulator<double> tail;
   std::optional<std::size_t> first_outside;
-  std::size_t next_watched = 0;
+  KickCursor at;
   std::size_t i = first;
   for (; i + kLanes <= last; i += kLanes) {
     if ((i & 7) == 0 && i + kPrefetchAhead < last) prefetch_streams(beads, i + kPrefetchAhead);
-    const StepLoad<Lanes> end = kick_block<Lanes>(in, f, t, v, w, i);
-    report_watched(end, beads, i, watch, watch_count, next_watched, watched);
-    drift_block(c, dt, domain, beads, i, end, lanes, crossings, first_outside);
+    const MotionT<Lanes> m = load_motion<Lanes>(beads.motion, i);
+    const StepLoad<Lanes> end = kick_at(c, dt, domain, beads, in, extras, watch, i, m, lanes, at);
+    drift_block(dt, domain, beads, i, m.r, end, lanes, crossings, first_outside);
   }
   for (; i < last; ++i) {
-    const StepLoad<double> end = kick_block<double>(in, f, t, v, w, i);
-    report_watched(end, beads, i, watch, watch_count, next_watched, watched);
-    drift_block(c, dt, domain, beads, i, end, tail, crossings, first_outside);
+    const MotionT<double> m = load_motion<double>(beads.motion, i);
+    const StepLoad<double> end = kick_at(c, dt, domain, beads, in, extras, watch, i, m, tail, at);
+    drift_block(dt, domain, beads, i, m.r, end, tail, crossings, first_outside);
   }
   DriftOutcome out;
   reduce_into(out, lanes), reduce_into(out, tail);

@@ -1,5 +1,5 @@
 // The two loops that cost most of a step, over structure-of-arrays data and several beads or
-// contacts at once (simd.h): the first half of the step with the plate contacts, bead by bead, and
+// contacts at once (simd.h): the beads' own contacts (plates), kicks and drift, bead by bead, and
 // every pair of the half list. Each result is bitwise what the scalar code gives, whatever the
 // instruction set.
 #pragma once
@@ -15,7 +15,8 @@
 namespace siloflow::dem {
 
 // What the contact loops read of a bead, for itself and as a neighbour: one or two cache lines
-// instead of nine arrays. Positions at t + dt and the predicted velocities there.
+// instead of nine arrays. Positions at t + dt and the predicted velocities there. It is the only
+// home of the positions: the drift reads them from here, so the sweep streams no second copy.
 struct MotionState {
   double x, y, z, vx, vy, vz, wx, wy, wz;
 };
@@ -58,15 +59,17 @@ struct IncidenceTable {
 double pair_forces(const ContactConstants& c, double dt, const MotionState* motion,
                    PairArrays& pairs, std::size_t first, std::size_t last, PairLoad* load);
 
-// The beads, structure of arrays, as the first half of a step reads and writes them.
+// The beads, structure of arrays, as the kernels read and write them. A bead's position lives only
+// in its motion record: the contact loops read it there, and so does the drift.
 struct BeadArrays {
-  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz;
-  // In: the last step's force and torque (for the kick); out: the plates' at t + dt.
+  double *vx, *vy, *vz, *wx, *wy, *wz;  // after the first half-kick: v, ω at t + dt/2
+  // The step's force and torque, stored only where a call to advance ends (the next one's first
+  // half-kick reads them); a sweep keeps them in registers.
   double *fx, *fy, *fz, *tx, *ty, *tz;
   double *plate_sx, *plate_sy, *plate_sz;  // the spring of the plate contact
   const double *x0, *z0;                   // positions at the last rebuild
   const std::uint8_t* crossed;             // already counted at the exit line
-  MotionState* motion;                     // out
+  MotionState* motion;                     // positions at t + dt, predicted velocities there
 };
 
 // The domain a bead must stay in (|x| <= x_limit, 0 <= y <= gap, z <= top), and the half-kicks
@@ -83,6 +86,8 @@ struct CrossingCandidate {
   double x_old, z_old, vx_old, vz_old;
 };
 
+// What the drift found: the largest displacement since the last rebuild and the first bead out of
+// the domain; and what the plate contacts found.
 struct DriftOutcome {
   double max_displacement2 = 0.0;            // since the last rebuild, cm²
   double max_overlap = 0.0;                  // with the plates, cm
@@ -90,33 +95,56 @@ struct DriftOutcome {
   std::array<double, 3> plate_load{};        // force on the plates, dyn
 };
 
-// Beads [first, last): the first half-kick and the drift, the motion the contact loops read, and
-// the plate contacts at t + dt (a bead touches at most one plate, the gap being wider than a bead),
-// whose force and torque replace the last step's in f, t. Crossings are appended.
-DriftOutcome drift_and_plates(const ContactConstants& c, double dt, const Domain& domain,
-                              const BeadArrays& beads, std::size_t first, std::size_t last,
-                              std::vector<CrossingCandidate>& crossings);
+// Beads [first, last): the first half-kick with the force and torque in f, t, the drift and the
+// motion the contact loops read. Crossings are appended.
+DriftOutcome drift(double dt, const Domain& domain, const BeadArrays& beads, std::size_t first,
+                   std::size_t last, std::vector<CrossingCandidate>& crossings);
 
 // What completing an exit-line crossing needs of the end of the step: vx, vz (cm/s), z (cm).
 struct StepEnd {
   double vx, vz, z;
 };
 
-// Beads [first, last): each bead's pair loads summed in its incidence order, added to its plate and
-// wall loads (in f, t, which then hold the step's total) and its weight (dyn), and the second
-// half-kick (domain's dt/2m, dt/2I). The end of the step of the `watch` beads (sorted, in
-// [first, last)) goes to `watched`.
-void second_half_kick(const Domain& domain, const BeadArrays& beads, const PairArrays& pairs,
-                      const IncidenceTable& incidences, double weight_dyn, std::size_t first,
-                      std::size_t last, const std::uint32_t* watch, std::size_t watch_count,
-                      StepEnd* watched);
+constexpr int kWallSlots = 3;  // segments a bead can be near at once (a corner has two)
 
-// second_half_kick of one step fused with drift_and_plates of the next, bead by bead (the kick's
-// force and velocities stay in registers), with the same results as the two in turn.
+// The wall contacts of one bead in this step, in segment order: each touching segment's force on
+// the bead and torque, for the kick to add one by one after the plate's.
+struct WallLoad {
+  int count = 0;
+  double force[kWallSlots][3], torque[kWallSlots][3];
+};
+
+// What the second half-kick adds besides the beads and the pairs: the walls' loads of the beads
+// near one (`wall_count` of them, sorted, in [first, last)), and the weight (dyn).
+struct KickExtras {
+  const std::uint32_t* wall_bead;
+  const WallLoad* wall_load;
+  std::size_t wall_count;
+  double weight_dyn;
+};
+
+// The beads a kick reports the end of the step of: `count` of them, sorted, in [first, last).
+struct Watch {
+  const std::uint32_t* bead;
+  std::size_t count;
+  StepEnd* out;
+};
+
+// Beads [first, last): each bead's force and torque at t + dt: its plate contact (from its motion
+// record), its walls' loads, its pair loads summed in its incidence order and its weight; and the
+// second half-kick (domain's dt/2m, dt/2I), whose force, torque and velocities are stored. Returns
+// the plates' part of the outcome.
+DriftOutcome second_half_kick(const ContactConstants& c, double dt, const Domain& domain,
+                              const BeadArrays& beads, const PairArrays& pairs,
+                              const IncidenceTable& incidences, const KickExtras& extras,
+                              std::size_t first, std::size_t last, const Watch& watch);
+
+// second_half_kick of one step fused with the drift of the next, bead by bead (the kick's force
+// and velocities stay in registers and are not stored), with the same results as the two in turn.
 DriftOutcome kick_and_drift(const ContactConstants& c, double dt, const Domain& domain,
                             const BeadArrays& beads, const PairArrays& pairs,
-                            const IncidenceTable& incidences, double weight_dyn, std::size_t first,
-                            std::size_t last, const std::uint32_t* watch, std::size_t watch_count,
-                            StepEnd* watched, std::vector<CrossingCandidate>& crossings);
+                            const IncidenceTable& incidences, const KickExtras& extras,
+                            std::size_t first, std::size_t last, const Watch& watch,
+                            std::vector<CrossingCandidate>& crossings);
 
 }  // namespace siloflow::dem

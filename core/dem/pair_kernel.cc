@@ -7,6 +7,7 @@
 #include "core/dem/contact_law.h"
 #include "core/dem/force_kernels.h"
 #include "core/dem/kernel_target.h"
+#include "core/dem/motion_lanes.h"
 #include "core/dem/simd.h"
 
 namespace siloflow::dem {
@@ -53,34 +54,9 @@ namespace {
 // 53.3, six: 54.2, eight: 57.0, where registers run out).
 constexpr int kBlocksInFlight = 4;
 
-struct Gathered {
-  Vec3T<Lanes> r, v, w;
-};
-
-// 32 bytes of a motion record from `offset`, as lanes.
-[[gnu::always_inline]] inline Lanes record_lanes(const MotionState& m, std::size_t offset) {
-  Lanes v;
-  std::memcpy(&v, reinterpret_cast<const unsigned char*>(&m) + offset, sizeof v);
-  return v;
-}
-
-// Four beads' motion, as lanes: two four-double loads per bead and two transposes, instead of
-// 36 single loads. The rows are loaded as values, not into an array element by element: on AVX2
-// the element-wise form went through the stack (120 → 111 ns per particle-step on Zen 1).
-[[gnu::always_inline]] inline Gathered gather(const MotionState* m, const std::uint32_t* index) {
-  static_assert(sizeof(MotionState) == 9 * sizeof(double));
-  constexpr std::size_t kHigh = offsetof(MotionState, vy);
-  const MotionState &a = m[index[0]], &b = m[index[1]], &c = m[index[2]], &d = m[index[3]];
-  const Lanes lo[kLanes] = {record_lanes(a, 0), record_lanes(b, 0), record_lanes(c, 0),
-                            record_lanes(d, 0)};  // x y z vx
-  const Lanes hi[kLanes] = {record_lanes(a, kHigh), record_lanes(b, kHigh), record_lanes(c, kHigh),
-                            record_lanes(d, kHigh)};  // vy vz wx wy
-  Lanes c0[kLanes], c1[kLanes];
-  simd::transpose(lo, c0);
-  simd::transpose(hi, c1);
-  return {{c0[0], c0[1], c0[2]},
-          {c0[3], c1[0], c1[1]},
-          {c1[2], c1[3], simd::gather(m, index, &MotionState::wz)}};
+// Four beads' motion by index.
+[[gnu::always_inline]] inline MotionLanes gather(const MotionState* m, const std::uint32_t* index) {
+  return motion_lanes(m[index[0]], m[index[1]], m[index[2]], m[index[3]]);
 }
 
 template <int N>
@@ -118,7 +94,7 @@ template <int N>
                                                                 const std::uint32_t* partner) {
   RelativeMotion<N> g;
   for (int k = 0; k < N; ++k) {
-    const Gathered i = gather(m, owner + k * kLanes), j = gather(m, partner + k * kLanes);
+    const MotionLanes i = gather(m, owner + k * kLanes), j = gather(m, partner + k * kLanes);
     set_block(g.dr, k, i.r - j.r), set_block(g.dv, k, i.v - j.v), set_block(g.ws, k, i.w + j.w);
   }
   return g;

@@ -42,7 +42,7 @@ void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
     const BeadState& b = beads[i];
     id[i] = b.id;
     next_id = std::max(next_id, b.id + 1);
-    x[i] = b.x, y[i] = b.y, z[i] = b.z;
+    motion[i] = {b.x, b.y, b.z, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};  // velocities: the first drift's
     vx[i] = b.vx, vy[i] = b.vy, vz[i] = b.vz;
     wx[i] = b.wx, wy[i] = b.wy, wz[i] = b.wz;
     fz[i] = -c.mass_g * kGravity_cm_s2;  // the first half-kick sees gravity only
@@ -59,8 +59,9 @@ void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
 void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
   std::ostringstream s;
   s.precision(6);
+  const MotionState& m = motion[index];
   s << "numerical failure at t = " << time << " s (step " << step << "): bead " << id[index]
-    << " is at (" << x[index] << ", " << y[index] << ", " << z[index]
+    << " is at (" << m.x << ", " << m.y << ", " << m.z
     << ") cm, outside the silo (|x| <= " << x_limit << ", 0 <= y <= " << gap_cm
     << ", z <= " << walls_top << ") or not finite; try a smaller time step";
   throw SimulationError(s.str());
@@ -68,23 +69,22 @@ void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
 
 // --- the step ---------------------------------------------------------------------------------
 
-// The first half-kick and the drift, with the plate contacts at t + dt (force_kernels.h); then
-// this thread's exit-line crossings, to complete once the step's final velocity is known.
+// The first half-kick and the drift (force_kernels.h); then this thread's exit-line crossings, to
+// complete once the step's final velocity is known.
 void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  const BeadArrays beads = bead_arrays();
   const DriftOutcome out =
-      drift_and_plates(c, dt, drift_domain(), beads, begin(tid), end(tid), ts.candidates);
+      drift(dt, drift_domain(), bead_arrays(), begin(tid), end(tid), ts.candidates);
   start_bookkeeping(tid, out, step_now);
 }
 
-// The pairs and walls of the step now, its second half-kick and, when there is a next step, its
-// first half, chunk by chunk: a chunk's pair loads are summed while they are still in cache, and
-// their ring of slots is reused by the chunks after, so that they never travel to memory. A chunk
-// can be finished as soon as its pairs are, since a bead's pairs are the ones it owns and the ones
-// owned by beads before it. The head of a thread's range (the beads that are partners of earlier
-// threads' pairs) is finished after the barrier, once those pairs are done; its own pairs come
-// first, before any bead they reach has moved on.
+// The pairs, walls and plates of the step now, its second half-kick and, when there is a next step,
+// its first half, chunk by chunk: a chunk's pair loads are summed while they are still in cache,
+// and their ring of slots is reused by the chunks after, so that they never travel to memory. A
+// chunk can be finished as soon as its pairs are, since a bead's pairs are the ones it owns and the
+// ones owned by beads before it. The head of a thread's range (the beads that are partners of
+// earlier threads' pairs) is finished after the barrier, once those pairs are done; its own pairs
+// come first, before any bead they reach has moved on.
 void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   const std::size_t b = begin(tid), h = head_end[static_cast<std::size_t>(tid)], e = end(tid);
@@ -92,8 +92,7 @@ void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   watch_crossings(tid);
   ts.candidates.clear();
   ts.wall_force.fill(Vec3{});
-  ts.wall_force[kWallKindCount] = ts.plate_load;
-  double max_overlap = ts.plate_overlap;
+  double max_overlap = 0.0;
   DriftOutcome out;
   pair_loads(tid, b, h, max_overlap);
   for (std::size_t c0 = h; c0 < e; c0 += kSweepChunk) {
@@ -105,7 +104,8 @@ void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   team.barrier();
   max_overlap = std::max(max_overlap, wall_forces(ts, b, h));
   finish_range(ts, b, h, drift, out);
-  ts.max_overlap = max_overlap;
+  ts.wall_force[kWallKindCount] = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
+  ts.max_overlap = std::max(max_overlap, out.max_overlap);
   complete_crossings(tid);
   if (!drift) return;
   // The head's crossings were found last: back to bead order.
@@ -133,32 +133,37 @@ void Simulation::Impl::pair_loads(int tid, std::size_t first, std::size_t last,
   }
 }
 
-// Beads [first, last) of a sweep: the second half-kick, with the first half of the next step
-// when `drift`; the watched beads' end of step, and the outcome merged into `out`.
+// Beads [first, last) of a sweep: their plates and the second half-kick, with the first half of
+// the next step when `drift`; the watched beads' end of step, and the outcome merged into `out`.
 void Simulation::Impl::finish_range(ThreadScratch& ts, std::size_t first, std::size_t last,
                                     bool drift, DriftOutcome& out) {
   if (first >= last) return;
   const auto from = std::lower_bound(ts.watch_bead.begin(), ts.watch_bead.end(), first);
   const auto to = std::lower_bound(from, ts.watch_bead.end(), last);
   const auto offset = from - ts.watch_bead.begin();
-  const double weight = c.mass_g * kGravity_cm_s2;
-  const std::uint32_t* watch = ts.watch_bead.data() + offset;
-  const auto watch_count = static_cast<std::size_t>(to - from);
-  StepEnd* watched = ts.watched.data() + offset;
-  if (!drift) {
-    second_half_kick(drift_domain(), bead_arrays(), pairs, incidences, weight, first, last, watch,
-                     watch_count, watched);
-    return;
-  }
+  const Watch watch{ts.watch_bead.data() + offset, static_cast<std::size_t>(to - from),
+                    ts.watched.data() + offset};
+  const KickExtras extras = kick_extras(first, last);
   const DriftOutcome part =
-      kick_and_drift(c, dt, drift_domain(), bead_arrays(), pairs, incidences, weight, first, last,
-                     watch, watch_count, watched, ts.candidates);
+      drift ? kick_and_drift(c, dt, drift_domain(), bead_arrays(), pairs, incidences, extras, first,
+                             last, watch, ts.candidates)
+            : second_half_kick(c, dt, drift_domain(), bead_arrays(), pairs, incidences, extras,
+                               first, last, watch);
   out.max_displacement2 = std::max(out.max_displacement2, part.max_displacement2);
   out.max_overlap = std::max(out.max_overlap, part.max_overlap);
   for (std::size_t k = 0; k < 3; ++k) out.plate_load[k] += part.plate_load[k];
   if (part.first_outside && (!out.first_outside || *part.first_outside < *out.first_outside)) {
     out.first_outside = part.first_outside;
   }
+}
+
+// The walls' loads of the beads near one in [first, last), and the weight.
+KickExtras Simulation::Impl::kick_extras(std::size_t first, std::size_t last) const {
+  const auto from = std::lower_bound(near_wall.begin(), near_wall.end(), first);
+  const auto to = std::lower_bound(from, near_wall.end(), last);
+  const auto offset = from - near_wall.begin();
+  return {near_wall.data() + offset, wall_load.data() + offset, static_cast<std::size_t>(to - from),
+          c.mass_g * kGravity_cm_s2};
 }
 
 // After a new list: each thread's head, the slot of every pair's load, the incidence table
@@ -208,6 +213,7 @@ void Simulation::Impl::lay_out_pair_loads() {
   for (std::size_t i = 0; i < n; ++i) {
     if (wall_seg[i * kWallSlots] >= 0) near_wall.push_back(static_cast<std::uint32_t>(i));
   }
+  wall_load.assign(near_wall.size(), WallLoad{});
   incidences.build(pairs, n, pair_slot, static_cast<std::uint32_t>(next));
 }
 
@@ -216,8 +222,6 @@ void Simulation::Impl::lay_out_pair_loads() {
 void Simulation::Impl::start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   ts.max_displacement2 = out.max_displacement2;
-  ts.plate_overlap = out.max_overlap;
-  ts.plate_load = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
   ts.bad_index = out.first_outside ? static_cast<std::uint32_t>(*out.first_outside) : kNone;
   ts.pending.clear();
   const double t_now = static_cast<double>(step_now) * dt;
@@ -229,8 +233,9 @@ void Simulation::Impl::start_bookkeeping(int tid, const DriftOutcome& out, std::
   ts.candidates.clear();
 }
 
-// The walls of beads [b, e), which few beads touch: their force and torque added to f, t, their
-// load to the thread's wall forces. Returns the largest overlap.
+// The walls of beads [b, e), which few beads touch: each touching segment's force and torque into
+// the bead's wall load, for the kick to add; their load to the thread's wall forces. Returns the
+// largest overlap.
 double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size_t e) {
   double max_overlap = 0.0;
   const double rad = c.radius_cm, mu = c.friction;
@@ -241,7 +246,8 @@ double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size
     const std::size_t i = *at;
     const MotionState& mi = motion[i];
     const Vec3 ri{mi.x, mi.y, mi.z}, vi{mi.vx, mi.vy, mi.vz}, wi{mi.wx, mi.wy, mi.wz};
-    Vec3 force{fx[i], fy[i], fz[i]}, torque{tx[i], ty[i], tz[i]};
+    WallLoad& out = wall_load[static_cast<std::size_t>(at - near_wall.begin())];
+    out.count = 0;
     for (int k = 0; k < kWallSlots; ++k) {
       const int seg = wall_seg[i * kWallSlots + static_cast<std::size_t>(k)];
       if (seg < 0) break;
@@ -273,13 +279,15 @@ double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size
       Vec3 s{wxi[0], wxi[1], wxi[2]};
       const ContactForce f = contact_force(c, nrm, overlap, vi - rad * cross(wi, nrm), s, mu, dt);
       wxi[0] = s.x, wxi[1] = s.y, wxi[2] = s.z;
-      force = force + f.force;
-      torque = torque + rad * cross(f.tangential, nrm);
+      const Vec3 torque = rad * cross(f.tangential, nrm);
+      double* force_out = out.force[out.count];
+      double* torque_out = out.torque[out.count];
+      force_out[0] = f.force.x, force_out[1] = f.force.y, force_out[2] = f.force.z;
+      torque_out[0] = torque.x, torque_out[1] = torque.y, torque_out[2] = torque.z;
+      ++out.count;
       Vec3& load = ts.wall_force[static_cast<std::size_t>(w.kind)];
       load = load - f.force;
     }
-    fx[i] = force.x, fy[i] = force.y, fz[i] = force.z;
-    tx[i] = torque.x, ty[i] = torque.y, tz[i] = torque.z;
   }
   return max_overlap;
 }
@@ -412,7 +420,7 @@ void Simulation::Impl::rebuild_sort() {
   // Beads below the removal depth leave, or are put back on top of the packing at rest.
   std::vector<std::uint32_t> fallen;
   for (std::size_t i = 0; i < n_old; ++i) {
-    if (z[i] < removal_z) fallen.push_back(static_cast<std::uint32_t>(i));
+    if (motion[i].z < removal_z) fallen.push_back(static_cast<std::uint32_t>(i));
   }
   old_to_new.assign(n_old, kNone);
   std::vector<std::uint8_t> gone(n_old, 0);
@@ -429,8 +437,8 @@ void Simulation::Impl::rebuild_sort() {
   double zmin = INFINITY, zmax = -INFINITY;
   for (std::size_t i = 0; i < n_old; ++i) {
     if (gone[i]) continue;
-    zmin = std::min(zmin, z[i]);
-    zmax = std::max(zmax, z[i]);
+    zmin = std::min(zmin, motion[i].z);
+    zmax = std::max(zmax, motion[i].z);
   }
   if (!std::isfinite(zmin)) zmin = zmax = 0.0;
   const double cell = c.diameter_cm + skin_cm;
@@ -444,8 +452,8 @@ void Simulation::Impl::rebuild_sort() {
   cell_of.assign(n_old, 0);
   for (std::size_t i = 0; i < n_old; ++i) {
     if (gone[i]) continue;
-    const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
-    const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
+    const int cx = std::clamp(static_cast<int>((motion[i].x - grid_x0) * grid_inv), 0, grid_nx - 1);
+    const int cz = std::clamp(static_cast<int>((motion[i].z - grid_z0) * grid_inv), 0, grid_nz - 1);
     cell_of[i] = static_cast<std::uint32_t>(cz * grid_nx + cx);
     ++cell_start[cell_of[i] + 1];
   }
@@ -474,7 +482,7 @@ void Simulation::Impl::reinject_bead(std::uint32_t i) {
     xi = rng.uniform(-half_room, half_room);
     bool free = true;
     for (std::size_t j = 0; j < n && free; ++j) {
-      const double dx = x[j] - xi, dz = z[j] - zi;
+      const double dx = motion[j].x - xi, dz = motion[j].z - zi;
       free = j == i || dx * dx + dz * dz >= clear2;
     }
     if (free) break;
@@ -482,13 +490,8 @@ void Simulation::Impl::reinject_bead(std::uint32_t i) {
   ++reinjected;
   id[i] = next_id++;
   crossed[i] = 0;
-  x[i] = xi;
-  y[i] = 0.5 * gap_cm;
-  z[i] = zi;
   vx[i] = vy[i] = vz[i] = wx[i] = wy[i] = wz[i] = 0.0;
-  motion[i] = {x[i], y[i], z[i], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-  // Here (between the drift and the contacts) f, t hold the plates' force, none at mid-gap.
-  fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
+  motion[i] = {xi, 0.5 * gap_cm, zi, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   plate_sx[i] = plate_sy[i] = plate_sz[i] = 0.0;
   std::fill_n(&wall_seg[i * kWallSlots], kWallSlots, std::int8_t{-1});
   std::fill_n(&wall_xi[i * kWallSlots * 3], kWallSlots * 3, 0.0);
@@ -548,8 +551,9 @@ void Simulation::Impl::rebuild_history() {
 // only) and the four cells after it in sort order, so each pair is seen once.
 template <typename Visit>
 void Simulation::Impl::for_each_half_neighbour(std::size_t i, Visit visit) const {
-  const int cx = std::clamp(static_cast<int>((x[i] - grid_x0) * grid_inv), 0, grid_nx - 1);
-  const int cz = std::clamp(static_cast<int>((z[i] - grid_z0) * grid_inv), 0, grid_nz - 1);
+  const double xi = motion[i].x, zi = motion[i].z;
+  const int cx = std::clamp(static_cast<int>((xi - grid_x0) * grid_inv), 0, grid_nx - 1);
+  const int cz = std::clamp(static_cast<int>((zi - grid_z0) * grid_inv), 0, grid_nz - 1);
   const int dcx[5] = {0, 1, -1, 0, 1}, dcz[5] = {0, 0, 1, 1, 1};
   for (int k = 0; k < 5; ++k) {
     const int ax = cx + dcx[k], az = cz + dcz[k];
@@ -558,7 +562,7 @@ void Simulation::Impl::for_each_half_neighbour(std::size_t i, Visit visit) const
                              static_cast<std::size_t>(ax);
     const std::uint32_t first = k == 0 ? static_cast<std::uint32_t>(i + 1) : 0u;
     for (std::uint32_t j = std::max(cell_start[cell], first); j < cell_start[cell + 1]; ++j) {
-      const double dx = x[i] - x[j], dz = z[i] - z[j];
+      const double dx = xi - motion[j].x, dz = zi - motion[j].z;
       if (dx * dx + dz * dz < cutoff2) visit(j);
     }
   }
@@ -591,8 +595,8 @@ void Simulation::Impl::rebuild_fill(int tid) {
       ++p;
     });
     wall_candidates(i, !walls_changed);
-    x0[i] = x[i];
-    z0[i] = z[i];
+    x0[i] = motion[i].x;
+    z0[i] = motion[i].z;
   }
 }
 
@@ -606,9 +610,10 @@ void Simulation::Impl::wall_candidates(std::size_t i, bool keep_history) {
   for (std::size_t s = 0; s < walls.size(); ++s) {
     const WallSegment& w = walls[s];
     const double ex = w.bx_cm - w.ax_cm, ez = w.bz_cm - w.az_cm;
-    double t = ((x[i] - w.ax_cm) * ex + (z[i] - w.az_cm) * ez) / (ex * ex + ez * ez);
+    const double bx = motion[i].x, bz = motion[i].z;
+    double t = ((bx - w.ax_cm) * ex + (bz - w.az_cm) * ez) / (ex * ex + ez * ez);
     t = std::clamp(t, 0.0, 1.0);
-    const double dx = x[i] - (w.ax_cm + t * ex), dz = z[i] - (w.az_cm + t * ez);
+    const double dx = bx - (w.ax_cm + t * ex), dz = bz - (w.az_cm + t * ez);
     if (dx * dx + dz * dz >= reach * reach) continue;
     if (slot == kWallSlots) {
       // Never throw inside the team (the others would wait at the next barrier): flag it.
@@ -647,7 +652,7 @@ void Simulation::set_orifice_open(bool open) {
   if (open) {
     // Reinjected beads keep the fill at the height it had when the flow began.
     double top = 0.0;
-    for (std::size_t i = 0; i < impl_->n; ++i) top = std::max(top, impl_->z[i]);
+    for (std::size_t i = 0; i < impl_->n; ++i) top = std::max(top, impl_->motion[i].z);
     impl_->insertion_z = top + impl_->c.diameter_cm;
   }
   impl_->walls = build_walls(impl_->config.silo, open, impl_->walls_top);
@@ -769,8 +774,8 @@ std::vector<BeadState> Simulation::beads() const {
   const Impl& s = *impl_;
   std::vector<BeadState> out(s.n);
   for (std::size_t i = 0; i < s.n; ++i) {
-    out[i] = {s.id[i], s.x[i],  s.y[i],  s.z[i],  s.vx[i],
-              s.vy[i], s.vz[i], s.wx[i], s.wy[i], s.wz[i]};
+    const MotionState& m = s.motion[i];
+    out[i] = {s.id[i], m.x, m.y, m.z, s.vx[i], s.vy[i], s.vz[i], s.wx[i], s.wy[i], s.wz[i]};
   }
   std::sort(out.begin(), out.end(),
             [](const BeadState& a, const BeadState& b) { return a.id < b.id; });
@@ -781,7 +786,7 @@ std::vector<std::array<double, 2>> Simulation::centres_near_exit(double half_hei
   const Impl& s = *impl_;
   std::vector<std::array<double, 2>> out;
   for (std::size_t i = 0; i < s.n; ++i) {
-    if (std::fabs(s.z[i]) < half_height_cm) out.push_back({s.x[i], s.z[i]});
+    if (std::fabs(s.motion[i].z) < half_height_cm) out.push_back({s.motion[i].x, s.motion[i].z});
   }
   return out;
 }
@@ -802,7 +807,7 @@ std::size_t Simulation::memory_bytes() const {
   auto add = [&](const auto& v) { bytes += v.capacity() * sizeof(v[0]); };
   for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) add(*f);
   add(s.id), add(s.crossed), add(s.wall_seg), add(s.wall_xi);
-  add(s.pair_offset), add(s.pair_slot);
+  add(s.pair_offset), add(s.pair_slot), add(s.near_wall), add(s.wall_load);
   bytes += s.pairs.bytes() + s.incidences.bytes();
   add(s.motion);
   add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);

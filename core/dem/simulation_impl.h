@@ -17,7 +17,6 @@
 namespace siloflow::dem {
 namespace detail {
 
-constexpr int kWallSlots = 3;  // segments a bead can be near at once (a corner has two)
 constexpr std::uint32_t kNone = 0xffffffffu;
 // Beads per chunk of a sweep: their pairs' loads (some 190 kB) stay in a core's L2 cache until the
 // second half-kick sums them.
@@ -47,8 +46,6 @@ struct alignas(64) ThreadScratch {
   std::vector<FinishedCrossing> finished;
   std::vector<CrossingCandidate> candidates;
   std::array<Vec3, kWallKindCount + 1> wall_force{};  // last slot: the plates
-  double plate_overlap = 0.0;  // the plates' share of this step, found in the first half
-  Vec3 plate_load{};
   // The crossings of the step now ending that this thread completes: their beads (sorted), their
   // places in Impl::pending, and the beads' state at the end of the step.
   std::vector<std::uint32_t> watch_bead, watch_pending;
@@ -90,14 +87,15 @@ struct Simulation::Impl {
   std::size_t n = 0;
   std::vector<std::int64_t> id;
   std::vector<std::uint8_t> crossed;
-  std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;  // v, ω: full step after a step
-  std::vector<MotionState> motion;                      // for the force loop
-  std::vector<double> fx, fy, fz, tx, ty, tz;           // force, torque of the last step
-  std::vector<double> x0, z0;                           // positions at the last rebuild
-  std::vector<std::int8_t> wall_seg;                    // n × detail::kWallSlots, −1 = empty
-  std::vector<double> wall_xi;                          // n × detail::kWallSlots × 3
-  std::vector<std::uint32_t> near_wall;                 // beads with a wall segment, in order
-  std::vector<double> plate_sx, plate_sy, plate_sz;     // the spring of the plate contact
+  std::vector<MotionState> motion;                   // positions, and what the force loops read
+  std::vector<double> vx, vy, vz, wx, wy, wz;        // v, ω: full step after a call to advance
+  std::vector<double> fx, fy, fz, tx, ty, tz;        // force, torque: stored at the end of advance
+  std::vector<double> x0, z0;                        // positions at the last rebuild
+  std::vector<std::int8_t> wall_seg;                 // n × kWallSlots, −1 = empty
+  std::vector<double> wall_xi;                       // n × kWallSlots × 3
+  std::vector<std::uint32_t> near_wall;              // beads with a wall segment, in order
+  std::vector<WallLoad> wall_load;                   // theirs in this step, in that order
+  std::vector<double> plate_sx, plate_sy, plate_sz;  // the spring of the plate contact
 
   // Half neighbour list (CSR by owner) with each pair's spring and its last force and torque,
   // and each bead's pairs, owned or partnered.
@@ -126,15 +124,15 @@ struct Simulation::Impl {
   double grid_x0 = 0, grid_z0 = 0, grid_inv = 0;
 
   std::vector<std::vector<double>*> per_bead_doubles() {
-    return {&x,  &y,  &z,  &vx, &vy, &vz, &wx, &wy,       &wz,       &fx,
-            &fy, &fz, &tx, &ty, &tz, &x0, &z0, &plate_sx, &plate_sy, &plate_sz};
+    return {&vx, &vy, &vz, &wx, &wy, &wz,       &fx,       &fy,      &fz,
+            &tx, &ty, &tz, &x0, &z0, &plate_sx, &plate_sy, &plate_sz};
   }
 
   BeadArrays bead_arrays() {
-    return {x.data(),  y.data(),  z.data(),       vx.data(),       vy.data(),       vz.data(),
-            wx.data(), wy.data(), wz.data(),      fx.data(),       fy.data(),       fz.data(),
-            tx.data(), ty.data(), tz.data(),      plate_sx.data(), plate_sy.data(), plate_sz.data(),
-            x0.data(), z0.data(), crossed.data(), motion.data()};
+    return {vx.data(), vy.data(), vz.data(),       wx.data(),       wy.data(),
+            wz.data(), fx.data(), fy.data(),       fz.data(),       tx.data(),
+            ty.data(), tz.data(), plate_sx.data(), plate_sy.data(), plate_sz.data(),
+            x0.data(), z0.data(), crossed.data(),  motion.data()};
   }
   Domain drift_domain() const {
     return {x_limit, gap_cm, walls_top, half_dt * inv_mass, half_dt * inv_inertia};
@@ -152,6 +150,7 @@ struct Simulation::Impl {
   void finish_range(detail::ThreadScratch& ts, std::size_t first, std::size_t last, bool drift,
                     DriftOutcome& out);
   double wall_forces(detail::ThreadScratch& ts, std::size_t first, std::size_t last);
+  KickExtras kick_extras(std::size_t first, std::size_t last) const;
   void lay_out_pair_loads();  // after a new list: heads, rings, incidence table, near_wall
   bool overlap_exceeded() const;
   void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now);

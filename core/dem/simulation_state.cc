@@ -1,6 +1,6 @@
 // The engine's checkpoint: everything a step reads that earlier steps wrote. What a step rebuilds
-// before reading it (the predicted motion, the pair forces, the cell grid, the rebuild scratch)
-// is left out; the reverse pair lists are derived from the list on restore.
+// before reading it (the predicted velocities, the pair forces, the cell grid, the rebuild
+// scratch) is left out; the reverse pair lists are derived from the list on restore.
 #include <algorithm>
 
 #include "core/dem/simulation_impl.h"
@@ -49,6 +49,12 @@ void Simulation::save_state(StateWriter& out) const {
   out.put(s.rng.state());
   out.put_vector(s.id);
   out.put_vector(s.crossed);
+  // The positions, which live in the motion records, as the three arrays they were saved as.
+  for (double MotionState::*axis : {&MotionState::x, &MotionState::y, &MotionState::z}) {
+    std::vector<double> position(s.n);
+    for (std::size_t i = 0; i < s.n; ++i) position[i] = s.motion[i].*axis;
+    out.put_vector(position);
+  }
   for (auto* f : const_cast<Impl&>(s).per_bead_doubles()) out.put_vector(*f);
   out.put_vector(s.wall_seg);
   out.put_vector(s.wall_xi);
@@ -83,6 +89,8 @@ void Simulation::restore_state(StateReader& in) {
   s.id = in.get_vector<std::int64_t>();
   s.n = s.id.size();
   s.crossed = in.get_vector<std::uint8_t>();
+  std::array<std::vector<double>, 3> position;
+  for (auto& axis : position) axis = in.get_vector<double>();
   for (auto* f : s.per_bead_doubles()) *f = in.get_vector<double>();
   s.wall_seg = in.get_vector<std::int8_t>();
   s.wall_xi = in.get_vector<double>();
@@ -94,11 +102,12 @@ void Simulation::restore_state(StateReader& in) {
 
   // Sizes that must agree, so that no later step reads past an array.
   const std::size_t n = s.n, np = partner.size();
-  bool consistent = s.crossed.size() == n && s.wall_seg.size() == n * detail::kWallSlots &&
-                    s.wall_xi.size() == n * detail::kWallSlots * 3 &&
-                    s.pair_offset.size() == n + 1 && s.pair_offset.back() == np &&
-                    springs[0].size() == np && springs[1].size() == np && springs[2].size() == np;
+  bool consistent = s.crossed.size() == n && s.wall_seg.size() == n * kWallSlots &&
+                    s.wall_xi.size() == n * kWallSlots * 3 && s.pair_offset.size() == n + 1 &&
+                    s.pair_offset.back() == np && springs[0].size() == np &&
+                    springs[1].size() == np && springs[2].size() == np;
   for (auto* f : s.per_bead_doubles()) consistent = consistent && f->size() == n;
+  for (const auto& axis : position) consistent = consistent && axis.size() == n;
   for (std::size_t i = 0; consistent && i < n; ++i) {
     consistent = s.pair_offset[i] <= s.pair_offset[i + 1];
   }
@@ -116,7 +125,10 @@ void Simulation::restore_state(StateReader& in) {
     std::fill(s.pairs.owner.begin() + s.pair_offset[i],
               s.pairs.owner.begin() + s.pair_offset[i + 1], static_cast<std::uint32_t>(i));
   }
-  s.motion.assign(n, MotionState{});
+  s.motion.assign(n, MotionState{});  // the velocities: the first drift's
+  for (std::size_t i = 0; i < n; ++i) {
+    s.motion[i].x = position[0][i], s.motion[i].y = position[1][i], s.motion[i].z = position[2][i];
+  }
   s.lay_out_pair_loads();
   s.wall_overflow = false;
   s.pending.clear();
