@@ -92,12 +92,17 @@ template <int N>
 [[gnu::always_inline]] inline RelativeMotion<N> relative_motion(const MotionState* m,
                                                                 const std::uint32_t* owner,
                                                                 const std::uint32_t* partner) {
-  RelativeMotion<N> g;
+  // Packs filled block by block and only then made vectors: a RelativeMotion declared first would
+  // be zeroed through Vec3T's initialisers, a 1152-byte `rep stos` per 16 pairs that perf put at
+  // 8 % of this kernel on Zen 5.
+  Pack<N> dr[3], dv[3], ws[3];
   for (int k = 0; k < N; ++k) {
     const MotionLanes i = gather(m, owner + k * kLanes), j = gather(m, partner + k * kLanes);
-    set_block(g.dr, k, i.r - j.r), set_block(g.dv, k, i.v - j.v), set_block(g.ws, k, i.w + j.w);
+    dr[0].v[k] = i.r.x - j.r.x, dr[1].v[k] = i.r.y - j.r.y, dr[2].v[k] = i.r.z - j.r.z;
+    dv[0].v[k] = i.v.x - j.v.x, dv[1].v[k] = i.v.y - j.v.y, dv[2].v[k] = i.v.z - j.v.z;
+    ws[0].v[k] = i.w.x + j.w.x, ws[1].v[k] = i.w.y + j.w.y, ws[2].v[k] = i.w.z + j.w.z;
   }
-  return g;
+  return {{dr[0], dr[1], dr[2]}, {dv[0], dv[1], dv[2]}, {ws[0], ws[1], ws[2]}};
 }
 
 // N × kLanes pairs: owners and partners by index, springs and outputs at `at` in the arrays.

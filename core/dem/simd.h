@@ -148,13 +148,6 @@ template <int N>
   return r;
 }
 
-// The assignment of block k of a vector of packs (kLanes of its N × kLanes contacts).
-template <int N>
-[[gnu::always_inline]] inline void set_block(Vec3T<simd::Pack<N>>& a, int k,
-                                             const Vec3T<simd::Lanes>& b) {
-  a.x.v[k] = b.x, a.y.v[k] = b.y, a.z.v[k] = b.z;
-}
-
 template <int N>
 [[gnu::always_inline]] inline simd::Pack<N> select(simd::PackMask<N> condition, simd::Pack<N> a,
                                                    simd::Pack<N> b) {
