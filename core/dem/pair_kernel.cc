@@ -2,7 +2,6 @@
 // blocks in lockstep; and the incidence table the second half-kick sums them by.
 #include <algorithm>
 #include <cstddef>
-#include <cstring>
 
 #include "core/dem/contact_law.h"
 #include "core/dem/force_kernels.h"

@@ -32,14 +32,6 @@ using Mask = std::int64_t __attribute__((vector_size(kLanes * sizeof(double))));
 [[gnu::always_inline]] inline void store(double* p, Lanes v) {
   std::memcpy(p, &v, sizeof v);
 }
-// One field of kLanes records (an array of structs), by index.
-template <typename Record>
-[[gnu::always_inline]] inline Lanes gather(const Record* records, const std::uint32_t* index,
-                                           double Record::*field) {
-  Lanes v;
-  for (int k = 0; k < kLanes; ++k) v[k] = records[index[k]].*field;
-  return v;
-}
 
 // GCC's __builtin_shuffle takes a mask vector, clang's __builtin_shufflevector constant indices:
 // the same exact shuffle under either (clang builds the fuzzer and the thread-sanitizer tests).

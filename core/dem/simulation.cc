@@ -157,13 +157,18 @@ void Simulation::Impl::finish_range(ThreadScratch& ts, std::size_t first, std::s
   }
 }
 
-// The walls' loads of the beads near one in [first, last), and the weight.
-KickExtras Simulation::Impl::kick_extras(std::size_t first, std::size_t last) const {
+// Where the beads near a wall in [first, last) are in near_wall (and wall_load): from, count.
+std::array<std::size_t, 2> Simulation::Impl::near_wall_span(std::size_t first,
+                                                            std::size_t last) const {
   const auto from = std::lower_bound(near_wall.begin(), near_wall.end(), first);
   const auto to = std::lower_bound(from, near_wall.end(), last);
-  const auto offset = from - near_wall.begin();
-  return {near_wall.data() + offset, wall_load.data() + offset, static_cast<std::size_t>(to - from),
-          c.mass_g * kGravity_cm_s2};
+  return {static_cast<std::size_t>(from - near_wall.begin()), static_cast<std::size_t>(to - from)};
+}
+
+// The walls' loads of the beads near one in [first, last), and the weight.
+KickExtras Simulation::Impl::kick_extras(std::size_t first, std::size_t last) const {
+  const auto [from, count] = near_wall_span(first, last);
+  return {near_wall.data() + from, wall_load.data() + from, count, c.mass_g * kGravity_cm_s2};
 }
 
 // After a new list: each thread's head, the slot of every pair's load, the incidence table
@@ -241,12 +246,12 @@ double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size
   const double rad = c.radius_cm, mu = c.friction;
   // Only the few beads near a wall (some 3 %), not a scan of every bead's segments: that was a
   // third of this function's time.
-  const auto from = std::lower_bound(near_wall.begin(), near_wall.end(), b);
-  for (auto at = from; at != near_wall.end() && *at < e; ++at) {
-    const std::size_t i = *at;
+  const auto [from, count] = near_wall_span(b, e);
+  for (std::size_t at = from; at < from + count; ++at) {
+    const std::size_t i = near_wall[at];
     const MotionState& mi = motion[i];
     const Vec3 ri{mi.x, mi.y, mi.z}, vi{mi.vx, mi.vy, mi.vz}, wi{mi.wx, mi.wy, mi.wz};
-    WallLoad& out = wall_load[static_cast<std::size_t>(at - near_wall.begin())];
+    WallLoad& out = wall_load[at];
     out.count = 0;
     for (int k = 0; k < kWallSlots; ++k) {
       const int seg = wall_seg[i * kWallSlots + static_cast<std::size_t>(k)];

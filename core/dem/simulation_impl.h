@@ -150,6 +150,7 @@ struct Simulation::Impl {
   void finish_range(detail::ThreadScratch& ts, std::size_t first, std::size_t last, bool drift,
                     DriftOutcome& out);
   double wall_forces(detail::ThreadScratch& ts, std::size_t first, std::size_t last);
+  std::array<std::size_t, 2> near_wall_span(std::size_t first, std::size_t last) const;
   KickExtras kick_extras(std::size_t first, std::size_t last) const;
   void lay_out_pair_loads();  // after a new list: heads, rings, incidence table, near_wall
   bool overlap_exceeded() const;
