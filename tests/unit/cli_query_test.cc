@@ -12,6 +12,7 @@
 #include <string>
 
 #include "tests/unit/cli_runner.h"
+#include "tests/unit/temp_store.h"
 
 #include <vector>
 #include "storage/run_store.h"
@@ -27,17 +28,12 @@ Outcome cli(const std::string& args) {
 class CliQuery : public ::testing::Test {
  protected:
   void SetUp() override {
-    db_ = (std::filesystem::temp_directory_path() /
-           ("siloflow_cli_" + std::to_string(getpid()) + ".sqlite"))
-              .string();
-    std::filesystem::remove(db_);
+    db_ = siloflow::testing::temp_store_path("siloflow_cli_");
     siloflow::storage::RunStore store(db_);
     store.insert(report(0.0, 1.0, 1.1, 0.23, 6887.2, 827.7, "measured"), "k1", "ana");
     store.insert(report(30.0, 0.25, 1.15, 0.4, 0.0, 0.0, "clogged"), "k2", "ana");
   }
-  void TearDown() override {
-    for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(db_ + s);
-  }
+  void TearDown() override { siloflow::testing::remove_store_files(db_); }
   static siloflow::v1::RunReport report(double beta, double r, double gap, double mu, double q,
                                         double sd, const char* state) {
     siloflow::v1::RunReport rep;

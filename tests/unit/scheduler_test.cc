@@ -3,13 +3,12 @@
 // its attempt counted, and after max_attempts lost leases it fails with the reason. No sleeping
 // on lease times: the clock is the test's.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <atomic>
-#include <filesystem>
 #include <future>
 
 #include "server/service.h"
+#include "tests/unit/temp_store.h"
 
 namespace siloflow::server {
 namespace {
@@ -17,16 +16,13 @@ namespace {
 class Scheduler : public ::testing::Test {
  protected:
   void SetUp() override {
-    path_ = (std::filesystem::temp_directory_path() /
-             ("siloflow_scheduler_" + std::to_string(::getpid()) + ".sqlite"))
-                .string();
-    std::filesystem::remove(path_);
+    path_ = siloflow::testing::temp_store_path("siloflow_scheduler_");
     config_.clock_ms = [this] { return now_.load(); };
     state_ = std::make_unique<SiloflowState>(path_, TokenTable{}, config_);
   }
   void TearDown() override {
     state_.reset();
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
+    siloflow::testing::remove_store_files(path_);
   }
   // Runs `f` on the executor's thread, where the store lives, and waits for it.
   template <typename F>
