@@ -5,6 +5,7 @@ include(GoogleTest)
 # Fast unit tests: contact law, geometry, probes, units, the CLI's errors. Also run under ASan/UBSan.
 add_executable(unit_tests
   unit/collision_test.cc
+  unit/pair_kernel_test.cc
   unit/incline_test.cc
   unit/plate_and_edge_test.cc
   unit/lattice_fill_test.cc

@@ -55,9 +55,18 @@ struct IncidenceTable {
 };
 
 // Pairs [first, last): springs updated in `pairs`, loads written to load[0, last − first).
-// Returns the largest overlap (cm).
+// Returns the largest overlap (cm). Blocks of eight pairs where the CPU has AVX-512 (x86-64-v4),
+// of four elsewhere; the two forms give bitwise the same results and can be called as such.
 double pair_forces(const ContactConstants& c, double dt, const MotionState* motion,
                    PairArrays& pairs, std::size_t first, std::size_t last, PairLoad* load);
+double pair_forces_four_lanes(const ContactConstants& c, double dt, const MotionState* motion,
+                              PairArrays& pairs, std::size_t first, std::size_t last,
+                              PairLoad* load);
+// Only where pair_kernel_has_eight_lanes().
+double pair_forces_eight_lanes(const ContactConstants& c, double dt, const MotionState* motion,
+                               PairArrays& pairs, std::size_t first, std::size_t last,
+                               PairLoad* load);
+bool pair_kernel_has_eight_lanes();
 
 // The beads, structure of arrays, as the kernels read and write them. A bead's position lives only
 // in its motion record: the contact loops read it there, and so does the drift.

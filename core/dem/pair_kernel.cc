@@ -13,6 +13,7 @@ namespace siloflow::dem {
 
 using simd::kLanes;
 using simd::Lanes;
+using simd::WideLanes;
 
 void PairArrays::resize(std::size_t pairs) {
   owner.resize(pairs);
@@ -47,78 +48,138 @@ void IncidenceTable::build(const PairArrays& pairs, std::size_t beads,
 
 namespace {
 
-// Blocks of kLanes pairs computed in lockstep (simd::Pack). A block's contact law is one chain of
-// some 200 cycles of dependent latency (two square roots, two divisions); four chains interleaved
-// keep the floating-point units busy: 59.9 → 49.0 ns per particle-step on the standard bed (two:
-// 53.3, six: 54.2, eight: 57.0, where registers run out).
-constexpr int kBlocksInFlight = 4;
+// A block is kLanes pairs (simd::Lanes) or, where the CPU has AVX-512, eight (simd::WideLanes);
+// several blocks are computed in lockstep (simd::Pack). A block's contact law is one chain of some
+// 200 cycles of dependent latency (two square roots, two divisions); interleaved chains keep the
+// floating-point units busy. Four-pair blocks, four in flight: 59.9 → 49.0 ns per particle-step on
+// the standard bed (two: 53.3, six: 54.2, eight: 57.0, where registers run out). Eight-pair blocks,
+// three in flight, on Zen 5: bench/RESULTS.md, "Eight lanes for the pairs".
+template <typename Block>
+constexpr int kBlocksInFlight = std::is_same_v<Block, WideLanes> ? 3 : 4;
 
-// Four beads' motion by index.
-[[gnu::always_inline]] inline MotionLanes gather(const MotionState* m, const std::uint32_t* index) {
-  return motion_lanes(m[index[0]], m[index[1]], m[index[2]], m[index[3]]);
-}
+template <int N, typename Block>
+using Pack = simd::Pack<N, Block>;
 
-template <int N>
-using Pack = simd::Pack<N>;
-
-template <int N>
-[[gnu::always_inline]] inline Vec3T<Pack<N>> select3(simd::PackMask<N> m, Vec3T<Pack<N>> a,
-                                                     Vec3T<Pack<N>> b) {
+template <int N, typename Block>
+[[gnu::always_inline]] inline Vec3T<Pack<N, Block>> select3(simd::PackMask<N, Block> m,
+                                                            Vec3T<Pack<N, Block>> a,
+                                                            Vec3T<Pack<N, Block>> b) {
   return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
 }
 
-template <int N>
-[[gnu::always_inline]] inline Vec3T<Pack<N>> load3(const std::array<double*, 3>& a,
-                                                   std::size_t at) {
-  return {simd::load_pack<N>(a[0] + at), simd::load_pack<N>(a[1] + at),
-          simd::load_pack<N>(a[2] + at)};
+template <int N, typename Block>
+[[gnu::always_inline]] inline Vec3T<Pack<N, Block>> load3(const std::array<double*, 3>& a,
+                                                          std::size_t at) {
+  return {simd::load_pack<N, Block>(a[0] + at), simd::load_pack<N, Block>(a[1] + at),
+          simd::load_pack<N, Block>(a[2] + at)};
 }
 
-template <int N>
+template <int N, typename Block>
 [[gnu::always_inline]] inline void store3(const std::array<double*, 3>& a, std::size_t at,
-                                          Vec3T<Pack<N>> v) {
+                                          Vec3T<Pack<N, Block>> v) {
   simd::store(a[0] + at, v.x), simd::store(a[1] + at, v.y), simd::store(a[2] + at, v.z);
 }
 
 // What a pair's contact law needs of its two beads: r_i − r_j, v_i − v_j and ω_i + ω_j, taken
 // right after each block's gathers so that only these nine lanes stay live, not eighteen.
-template <int N>
+template <typename Block>
 struct RelativeMotion {
-  Vec3T<Pack<N>> dr, dv, ws;
+  Vec3T<Block> dr, dv, ws;
 };
 
-template <int N>
-[[gnu::always_inline]] inline RelativeMotion<N> relative_motion(const MotionState* m,
-                                                                const std::uint32_t* owner,
-                                                                const std::uint32_t* partner) {
-  // Packs filled block by block and only then made vectors: a RelativeMotion declared first would
-  // be zeroed through Vec3T's initialisers, a 1152-byte `rep stos` per 16 pairs that perf put at
-  // 8 % of this kernel on Zen 5.
-  Pack<N> dr[3], dv[3], ws[3];
+// Four pairs' relative motion, their records gathered by index (motion_lanes.h).
+[[gnu::always_inline]] inline RelativeMotion<Lanes> relative_four(const MotionState* m,
+                                                                  const std::uint32_t* owner,
+                                                                  const std::uint32_t* partner) {
+  const auto gather = [m](const std::uint32_t* index) {
+    return motion_lanes(m[index[0]], m[index[1]], m[index[2]], m[index[3]]);
+  };
+  const MotionLanes i = gather(owner), j = gather(partner);
+  return {i.r - j.r, i.v - j.v, i.w + j.w};
+}
+
+[[gnu::always_inline]] inline Vec3T<WideLanes> join3(Vec3T<Lanes> low, Vec3T<Lanes> high) {
+  return {simd::join(low.x, high.x), simd::join(low.y, high.y), simd::join(low.z, high.z)};
+}
+
+// One block's relative motion: eight pairs as two fours, joined.
+template <typename Block>
+[[gnu::always_inline]] inline RelativeMotion<Block> relative_block(const MotionState* m,
+                                                                   const std::uint32_t* owner,
+                                                                   const std::uint32_t* partner) {
+  if constexpr (std::is_same_v<Block, Lanes>) {
+    return relative_four(m, owner, partner);
+  } else {
+    const RelativeMotion<Lanes> low = relative_four(m, owner, partner);
+    const RelativeMotion<Lanes> high = relative_four(m, owner + kLanes, partner + kLanes);
+    return {join3(low.dr, high.dr), join3(low.dv, high.dv), join3(low.ws, high.ws)};
+  }
+}
+
+// N blocks' relative motion, as packs. Filled block by block and only then made vectors: a
+// RelativeMotion of packs declared first would be zeroed through Vec3T's initialisers, a
+// 1152-byte `rep stos` per 16 pairs that perf put at 8 % of this kernel on Zen 5.
+template <int N, typename Block>
+[[gnu::always_inline]] inline RelativeMotion<Pack<N, Block>> relative_motion(
+    const MotionState* m, const std::uint32_t* owner, const std::uint32_t* partner) {
+  constexpr int lanes = simd::kWidth<Block>;
+  Pack<N, Block> dr[3], dv[3], ws[3];
   for (int k = 0; k < N; ++k) {
-    const MotionLanes i = gather(m, owner + k * kLanes), j = gather(m, partner + k * kLanes);
-    dr[0].v[k] = i.r.x - j.r.x, dr[1].v[k] = i.r.y - j.r.y, dr[2].v[k] = i.r.z - j.r.z;
-    dv[0].v[k] = i.v.x - j.v.x, dv[1].v[k] = i.v.y - j.v.y, dv[2].v[k] = i.v.z - j.v.z;
-    ws[0].v[k] = i.w.x + j.w.x, ws[1].v[k] = i.w.y + j.w.y, ws[2].v[k] = i.w.z + j.w.z;
+    const RelativeMotion<Block> b =
+        relative_block<Block>(m, owner + k * lanes, partner + k * lanes);
+    dr[0].v[k] = b.dr.x, dr[1].v[k] = b.dr.y, dr[2].v[k] = b.dr.z;
+    dv[0].v[k] = b.dv.x, dv[1].v[k] = b.dv.y, dv[2].v[k] = b.dv.z;
+    ws[0].v[k] = b.ws.x, ws[1].v[k] = b.ws.y, ws[2].v[k] = b.ws.z;
   }
   return {{dr[0], dr[1], dr[2]}, {dv[0], dv[1], dv[2]}, {ws[0], ws[1], ws[2]}};
 }
 
-// N × kLanes pairs: owners and partners by index, springs and outputs at `at` in the arrays.
-template <int N>
+// Four pairs' force and torque, lanes to records: the transposes of (force, 0) and (torque, 0).
+[[gnu::always_inline]] inline void store_four(Vec3T<Lanes> force, Vec3T<Lanes> torque,
+                                              PairLoad* out) {
+  const Lanes zero{};
+  const Lanes fc[kLanes] = {force.x, force.y, force.z, zero};
+  const Lanes tc[kLanes] = {torque.x, torque.y, torque.z, zero};
+  Lanes fr[kLanes], tr[kLanes];
+  simd::transpose(fc, fr);
+  simd::transpose(tc, tr);
+  for (int q = 0; q < kLanes; ++q) {
+    simd::store(out[q].force, fr[q]);
+    simd::store(out[q].torque, tr[q]);
+  }
+}
+
+[[gnu::always_inline]] inline Vec3T<Lanes> half3(Vec3T<WideLanes> a, bool high) {
+  const auto half = [high](WideLanes w) { return high ? simd::high_half(w) : simd::low_half(w); };
+  return {half(a.x), half(a.y), half(a.z)};
+}
+
+template <typename Block>
+[[gnu::always_inline]] inline void store_block(Vec3T<Block> force, Vec3T<Block> torque,
+                                               PairLoad* out) {
+  if constexpr (std::is_same_v<Block, Lanes>) {
+    store_four(force, torque, out);
+  } else {
+    store_four(half3(force, false), half3(torque, false), out);
+    store_four(half3(force, true), half3(torque, true), out + kLanes);
+  }
+}
+
+// N blocks of pairs: owners and partners by index, springs and outputs at `at` in the arrays.
+template <int N, typename Block>
 [[gnu::always_inline]] inline void pair_block(const ContactConstants& c, double dt,
                                               const MotionState* motion, const std::uint32_t* owner,
                                               const std::uint32_t* partner,
                                               const std::array<double*, 3>& spring, PairLoad* load,
-                                              std::size_t at, Lanes& max_overlap) {
-  using T = Pack<N>;
+                                              std::size_t at, Block& max_overlap) {
+  using T = Pack<N, Block>;
   const double d = c.diameter_cm, rad = c.radius_cm;
-  const RelativeMotion<N> m = relative_motion<N>(motion, owner, partner);
+  const RelativeMotion<T> m = relative_motion<N, Block>(motion, owner, partner);
   const Vec3T<T> dr = m.dr;
   const T r2 = dot(dr, dr);
   const auto contact = r2 < d * d;
   T d2;
-  for (int k = 0; k < N; ++k) d2.v[k] = simd::splat(d * d);
+  for (int k = 0; k < N; ++k) d2.v[k] = simd::splat<Block>(d * d);
   // A pair out of contact gets r = d (overlap 0), no relative velocity and no spring: its force,
   // torque and spring then come out zero without masking each at the end, which would keep the
   // mask and more lanes live through the contact law.
@@ -128,39 +189,32 @@ template <int N>
   for (int k = 0; k < N; ++k) max_overlap = max_of(max_overlap, overlap.v[k]);
   const Vec3T<T> none{};
   const Vec3T<T> v = select3(contact, m.dv - cross(m.ws, rad * n), none);
-  Vec3T<T> s = select3(contact, load3<N>(spring, at), none);
+  Vec3T<T> s = select3(contact, load3<N, Block>(spring, at), none);
   const ContactForceT<T> f = contact_force(c, n, overlap, v, s, c.friction, dt);
-  store3<N>(spring, at, s);
+  store3<N, Block>(spring, at, s);
   const Vec3T<T> force = f.force, torque = rad * cross(f.tangential, n);
   for (int k = 0; k < N; ++k) {
-    // Lanes to records: the transposes of (force, 0) and (torque, 0).
-    const Lanes zero{};
-    const Lanes fc[kLanes] = {force.x.v[k], force.y.v[k], force.z.v[k], zero};
-    const Lanes tc[kLanes] = {torque.x.v[k], torque.y.v[k], torque.z.v[k], zero};
-    Lanes fr[kLanes], tr[kLanes];
-    simd::transpose(fc, fr);
-    simd::transpose(tc, tr);
-    PairLoad* out = load + static_cast<std::size_t>(k * kLanes);
-    for (int q = 0; q < kLanes; ++q) {
-      simd::store(out[q].force, fr[q]);
-      simd::store(out[q].torque, tr[q]);
-    }
+    store_block<Block>({force.x.v[k], force.y.v[k], force.z.v[k]},
+                       {torque.x.v[k], torque.y.v[k], torque.z.v[k]},
+                       load + static_cast<std::size_t>(k * simd::kWidth<Block>));
   }
 }
 
 // The last, partial block of the pair loop: the missing lanes repeat the last pair and are not
 // written back.
+template <int Lanes>
 struct PairTail {
-  std::uint32_t owner[kLanes], partner[kLanes];
-  double spring[3][kLanes];
-  PairLoad load[kLanes];
+  std::uint32_t owner[Lanes], partner[Lanes];
+  double spring[3][Lanes];
+  PairLoad load[Lanes];
 };
 
-}  // namespace
-
-SILOFLOW_KERNEL
-double pair_forces(const ContactConstants& constants, double dt, const MotionState* motion,
-                   PairArrays& pairs, std::size_t first, std::size_t last, PairLoad* load) {
+template <typename Block>
+[[gnu::always_inline]] inline double pair_loop(const ContactConstants& constants, double dt,
+                                               const MotionState* motion, PairArrays& pairs,
+                                               std::size_t first, std::size_t last,
+                                               PairLoad* load) {
+  constexpr int lanes = simd::kWidth<Block>, in_flight = kBlocksInFlight<Block>;
   // A local copy: the compiler then knows the stores below cannot change the constants and keeps
   // them in registers instead of reloading them for every block.
   const ContactConstants c = constants;
@@ -168,32 +222,65 @@ double pair_forces(const ContactConstants& constants, double dt, const MotionSta
                                       pairs.spring[2].data()};
   const std::uint32_t* owner = pairs.owner.data();
   const std::uint32_t* partner = pairs.partner.data();
-  Lanes max_overlap{};
+  Block max_overlap{};
   std::size_t p = first;
-  for (; p + kBlocksInFlight * kLanes <= last; p += kBlocksInFlight * kLanes) {
-    pair_block<kBlocksInFlight>(c, dt, motion, owner + p, partner + p, spring, load + (p - first),
-                                p, max_overlap);
+  for (; p + in_flight * lanes <= last; p += in_flight * lanes) {
+    pair_block<in_flight, Block>(c, dt, motion, owner + p, partner + p, spring, load + (p - first),
+                                 p, max_overlap);
   }
-  for (; p + kLanes <= last; p += kLanes) {
-    pair_block<1>(c, dt, motion, owner + p, partner + p, spring, load + (p - first), p,
-                  max_overlap);
+  for (; p + lanes <= last; p += lanes) {
+    pair_block<1, Block>(c, dt, motion, owner + p, partner + p, spring, load + (p - first), p,
+                         max_overlap);
   }
   if (p < last) {
-    PairTail tail;
+    PairTail<lanes> tail;
     const std::size_t count = last - p;
-    for (std::size_t k = 0; k < static_cast<std::size_t>(kLanes); ++k) {
+    for (std::size_t k = 0; k < static_cast<std::size_t>(lanes); ++k) {
       const std::size_t q = p + std::min(k, count - 1);
       tail.owner[k] = owner[q], tail.partner[k] = partner[q];
       for (int a = 0; a < 3; ++a) tail.spring[a][k] = spring[a][q];
     }
-    pair_block<1>(c, dt, motion, tail.owner, tail.partner,
-                  {tail.spring[0], tail.spring[1], tail.spring[2]}, tail.load, 0, max_overlap);
+    pair_block<1, Block>(c, dt, motion, tail.owner, tail.partner,
+                         {tail.spring[0], tail.spring[1], tail.spring[2]}, tail.load, 0,
+                         max_overlap);
     for (std::size_t k = 0; k < count; ++k) {
       for (int a = 0; a < 3; ++a) spring[a][p + k] = tail.spring[a][k];
       load[p - first + k] = tail.load[k];
     }
   }
   return simd::max_lane(max_overlap);
+}
+
+}  // namespace
+
+SILOFLOW_KERNEL
+double pair_forces_four_lanes(const ContactConstants& c, double dt, const MotionState* motion,
+                              PairArrays& pairs, std::size_t first, std::size_t last,
+                              PairLoad* load) {
+  return pair_loop<Lanes>(c, dt, motion, pairs, first, last, load);
+}
+
+SILOFLOW_EIGHT_LANE_KERNEL
+double pair_forces_eight_lanes(const ContactConstants& c, double dt, const MotionState* motion,
+                               PairArrays& pairs, std::size_t first, std::size_t last,
+                               PairLoad* load) {
+  return pair_loop<WideLanes>(c, dt, motion, pairs, first, last, load);
+}
+
+bool pair_kernel_has_eight_lanes() {
+#if SILOFLOW_EIGHT_LANES_BY_CPU
+  static const bool has = __builtin_cpu_supports("x86-64-v4");
+  return has;
+#else
+  return false;
+#endif
+}
+
+double pair_forces(const ContactConstants& c, double dt, const MotionState* motion,
+                   PairArrays& pairs, std::size_t first, std::size_t last, PairLoad* load) {
+  return pair_kernel_has_eight_lanes()
+             ? pair_forces_eight_lanes(c, dt, motion, pairs, first, last, load)
+             : pair_forces_four_lanes(c, dt, motion, pairs, first, last, load);
 }
 
 }  // namespace siloflow::dem

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "core/dem/vec3.h"
 
@@ -21,15 +22,33 @@ inline constexpr int kLanes = 4;
 using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
 using Mask = std::int64_t __attribute__((vector_size(kLanes * sizeof(double))));
 
-[[gnu::always_inline]] inline Lanes splat(double v) {
-  return Lanes{} + v;
+// Eight lanes, for the pair kernel's blocks: one register under AVX-512, two or four elsewhere.
+// Where the units are 512 bits wide (Zen 5), eight lanes' square root or division takes the time
+// four lanes' does (bench/RESULTS.md, "Eight lanes for the pairs").
+inline constexpr int kWideLanes = 8;
+using WideLanes = double __attribute__((vector_size(kWideLanes * sizeof(double))));
+using WideMask = std::int64_t __attribute__((vector_size(kWideLanes * sizeof(double))));
+
+// Either width of lanes, for what is written once for both.
+template <typename L>
+concept LaneVector = std::is_same_v<L, Lanes> || std::is_same_v<L, WideLanes>;
+template <typename L>
+using MaskOf = std::conditional_t<std::is_same_v<L, Lanes>, Mask, WideMask>;
+template <typename L>
+inline constexpr int kWidth = sizeof(L) / sizeof(double);
+
+template <LaneVector L = Lanes>
+[[gnu::always_inline]] inline L splat(double v) {
+  return L{} + v;
 }
-[[gnu::always_inline]] inline Lanes load(const double* p) {
-  Lanes v;
+template <LaneVector L = Lanes>
+[[gnu::always_inline]] inline L load(const double* p) {
+  L v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-[[gnu::always_inline]] inline void store(double* p, Lanes v) {
+template <LaneVector L>
+[[gnu::always_inline]] inline void store(double* p, L v) {
   std::memcpy(p, &v, sizeof v);
 }
 
@@ -55,45 +74,57 @@ using Mask = std::int64_t __attribute__((vector_size(kLanes * sizeof(double))));
 }
 #undef SILOFLOW_SHUFFLE
 
-[[gnu::always_inline]] inline double max_lane(Lanes a) {
+// Two blocks of four lanes as one of eight (lanes 0–3 from low), and its halves back.
+[[gnu::always_inline]] inline WideLanes join(Lanes low, Lanes high) {
+  return __builtin_shufflevector(low, high, 0, 1, 2, 3, 4, 5, 6, 7);
+}
+[[gnu::always_inline]] inline Lanes low_half(WideLanes w) {
+  return __builtin_shufflevector(w, w, 0, 1, 2, 3);
+}
+[[gnu::always_inline]] inline Lanes high_half(WideLanes w) {
+  return __builtin_shufflevector(w, w, 4, 5, 6, 7);
+}
+
+template <LaneVector L>
+[[gnu::always_inline]] inline double max_lane(L a) {
   double m = a[0];
-  for (int k = 1; k < kLanes; ++k) m = m < a[k] ? a[k] : m;
+  for (int k = 1; k < kWidth<L>; ++k) m = m < a[k] ? a[k] : m;
   return m;
 }
 
 // N blocks of lanes in lockstep, operation by operation: the contact law is one long chain of
 // dependent square roots, divisions and products, and interleaving independent chains in the
 // instruction stream lets the core overlap their latencies.
-template <int N>
+template <int N, LaneVector L = Lanes>
 struct Pack {
   static constexpr int size = N;
-  Lanes v[N];
+  L v[N];
 };
-template <int N>
+template <int N, LaneVector L = Lanes>
 struct PackMask {
-  Mask v[N];
+  MaskOf<L> v[N];
 };
 
 // Block by block: Pack op Pack, double op Pack and Pack op double, giving a Result (Pack for
 // arithmetic, PackMask for comparisons).
-#define SILOFLOW_PACK_OPERATOR(op, Result)                                    \
-  template <int N>                                                            \
-  [[gnu::always_inline]] inline Result<N> operator op(Pack<N> a, Pack<N> b) { \
-    Result<N> r;                                                              \
-    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];                    \
-    return r;                                                                 \
-  }                                                                           \
-  template <int N>                                                            \
-  [[gnu::always_inline]] inline Result<N> operator op(double a, Pack<N> b) {  \
-    Result<N> r;                                                              \
-    for (int k = 0; k < N; ++k) r.v[k] = a op b.v[k];                         \
-    return r;                                                                 \
-  }                                                                           \
-  template <int N>                                                            \
-  [[gnu::always_inline]] inline Result<N> operator op(Pack<N> a, double b) {  \
-    Result<N> r;                                                              \
-    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b;                         \
-    return r;                                                                 \
+#define SILOFLOW_PACK_OPERATOR(op, Result)                                             \
+  template <int N, LaneVector L>                                                       \
+  [[gnu::always_inline]] inline Result<N, L> operator op(Pack<N, L> a, Pack<N, L> b) { \
+    Result<N, L> r;                                                                    \
+    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];                             \
+    return r;                                                                          \
+  }                                                                                    \
+  template <int N, LaneVector L>                                                       \
+  [[gnu::always_inline]] inline Result<N, L> operator op(double a, Pack<N, L> b) {     \
+    Result<N, L> r;                                                                    \
+    for (int k = 0; k < N; ++k) r.v[k] = a op b.v[k];                                  \
+    return r;                                                                          \
+  }                                                                                    \
+  template <int N, LaneVector L>                                                       \
+  [[gnu::always_inline]] inline Result<N, L> operator op(Pack<N, L> a, double b) {     \
+    Result<N, L> r;                                                                    \
+    for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b;                                  \
+    return r;                                                                          \
   }
 SILOFLOW_PACK_OPERATOR(+, Pack)
 SILOFLOW_PACK_OPERATOR(-, Pack)
@@ -105,57 +136,59 @@ SILOFLOW_PACK_OPERATOR(<=, PackMask)
 SILOFLOW_PACK_OPERATOR(>=, PackMask)
 #undef SILOFLOW_PACK_OPERATOR
 
-template <int N>
-[[gnu::always_inline]] inline Pack<N> operator-(Pack<N> a) {
-  Pack<N> r;
+template <int N, LaneVector L>
+[[gnu::always_inline]] inline Pack<N, L> operator-(Pack<N, L> a) {
+  Pack<N, L> r;
   for (int k = 0; k < N; ++k) r.v[k] = -a.v[k];
   return r;
 }
 
-// N × kLanes consecutive doubles as a Pack, and back.
-template <int N>
-[[gnu::always_inline]] inline Pack<N> load_pack(const double* p) {
-  Pack<N> r;
-  for (int k = 0; k < N; ++k) r.v[k] = load(p + k * kLanes);
+// N blocks of consecutive doubles as a Pack, and back.
+template <int N, LaneVector L = Lanes>
+[[gnu::always_inline]] inline Pack<N, L> load_pack(const double* p) {
+  Pack<N, L> r;
+  for (int k = 0; k < N; ++k) r.v[k] = load<L>(p + k * kWidth<L>);
   return r;
 }
-template <int N>
-[[gnu::always_inline]] inline void store(double* p, Pack<N> v) {
-  for (int k = 0; k < N; ++k) store(p + k * kLanes, v.v[k]);
+template <int N, LaneVector L>
+[[gnu::always_inline]] inline void store(double* p, Pack<N, L> v) {
+  for (int k = 0; k < N; ++k) store(p + k * kWidth<L>, v.v[k]);
 }
 
 }  // namespace simd
 
 // Beside the scalar forms (vec3.h), where the kernels' templates find them.
-[[gnu::always_inline]] inline simd::Lanes select(simd::Mask condition, simd::Lanes a,
-                                                 simd::Lanes b) {
+template <simd::LaneVector L>
+[[gnu::always_inline]] inline L select(simd::MaskOf<L> condition, L a, L b) {
   return condition ? a : b;
 }
-[[gnu::always_inline]] inline simd::Lanes max_of(simd::Lanes a, simd::Lanes b) {
+template <simd::LaneVector L>
+[[gnu::always_inline]] inline L max_of(L a, L b) {
   return a < b ? b : a;
 }
-[[gnu::always_inline]] inline simd::Lanes sqrt_of(simd::Lanes a) {
-  simd::Lanes r;
-  for (int k = 0; k < simd::kLanes; ++k) r[k] = std::sqrt(a[k]);
+template <simd::LaneVector L>
+[[gnu::always_inline]] inline L sqrt_of(L a) {
+  L r;
+  for (int k = 0; k < simd::kWidth<L>; ++k) r[k] = std::sqrt(a[k]);
   return r;
 }
 
-template <int N>
-[[gnu::always_inline]] inline simd::Pack<N> select(simd::PackMask<N> condition, simd::Pack<N> a,
-                                                   simd::Pack<N> b) {
-  simd::Pack<N> r;
+template <int N, simd::LaneVector L>
+[[gnu::always_inline]] inline simd::Pack<N, L> select(simd::PackMask<N, L> condition,
+                                                      simd::Pack<N, L> a, simd::Pack<N, L> b) {
+  simd::Pack<N, L> r;
   for (int k = 0; k < N; ++k) r.v[k] = select(condition.v[k], a.v[k], b.v[k]);
   return r;
 }
-template <int N>
-[[gnu::always_inline]] inline simd::Pack<N> max_of(simd::Pack<N> a, simd::Pack<N> b) {
-  simd::Pack<N> r;
+template <int N, simd::LaneVector L>
+[[gnu::always_inline]] inline simd::Pack<N, L> max_of(simd::Pack<N, L> a, simd::Pack<N, L> b) {
+  simd::Pack<N, L> r;
   for (int k = 0; k < N; ++k) r.v[k] = max_of(a.v[k], b.v[k]);
   return r;
 }
-template <int N>
-[[gnu::always_inline]] inline simd::Pack<N> sqrt_of(simd::Pack<N> a) {
-  simd::Pack<N> r;
+template <int N, simd::LaneVector L>
+[[gnu::always_inline]] inline simd::Pack<N, L> sqrt_of(simd::Pack<N, L> a) {
+  simd::Pack<N, L> r;
   for (int k = 0; k < N; ++k) r.v[k] = sqrt_of(a.v[k]);
   return r;
 }
