@@ -62,7 +62,8 @@ double pair_forces(const ContactConstants& c, double dt, const MotionState* moti
 double pair_forces_four_lanes(const ContactConstants& c, double dt, const MotionState* motion,
                               PairArrays& pairs, std::size_t first, std::size_t last,
                               PairLoad* load);
-// Only where pair_kernel_has_eight_lanes().
+// Where pair_kernel_has_eight_lanes(); a build without SILOFLOW_EIGHT_LANES_BY_CPU
+// (kernel_target.h) compiles it for the baseline, and it runs anywhere.
 double pair_forces_eight_lanes(const ContactConstants& c, double dt, const MotionState* motion,
                                PairArrays& pairs, std::size_t first, std::size_t last,
                                PairLoad* load);

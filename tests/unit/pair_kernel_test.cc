@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/dem/force_kernels.h"
+#include "core/dem/kernel_target.h"
 #include "core/dem/material.h"
 
 namespace siloflow {
@@ -49,8 +50,10 @@ struct PairCase {
 };
 
 TEST(PairKernel, FourAndEightLanesGiveBitwiseTheSameContacts) {
-  if (!dem::pair_kernel_has_eight_lanes()) {
-    GTEST_SKIP() << "this CPU or build has no eight-lane pair kernel";
+  // Where the build compiles the eight-lane form for AVX-512, only a CPU with it can run it; the
+  // other builds (the sanitizers') compile it for the baseline, and it runs anywhere.
+  if (SILOFLOW_EIGHT_LANES_BY_CPU && !dem::pair_kernel_has_eight_lanes()) {
+    GTEST_SKIP() << "this CPU has no AVX-512 for the eight-lane pair kernel";
   }
   const dem::ContactConstants c = dem::derive_contact_constants(dem::BeadMaterial{});
   const double dt = c.collision_time_s / 50.0;
