@@ -202,11 +202,11 @@ template <int N, typename Block>
 
 // The last, partial block of the pair loop: the missing lanes repeat the last pair and are not
 // written back.
-template <int Lanes>
+template <int Width>
 struct PairTail {
-  std::uint32_t owner[Lanes], partner[Lanes];
-  double spring[3][Lanes];
-  PairLoad load[Lanes];
+  std::uint32_t owner[Width], partner[Width];
+  double spring[3][Width];
+  PairLoad load[Width];
 };
 
 template <typename Block>

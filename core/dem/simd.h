@@ -1,7 +1,7 @@
-// Lanes of doubles for the contact kernels (GCC vector extensions): four contacts at once,
-// each lane computed with exactly the scalar code's IEEE operations (no fused multiply-add: the
-// build turns contraction off), so a contact's result does not depend on the lane it fell in or on
-// the instruction set the kernel was compiled for.
+// Lanes of doubles for the contact kernels (GCC vector extensions): four contacts at once, or
+// eight (WideLanes), each lane computed with exactly the scalar code's IEEE operations (no fused
+// multiply-add: the build turns contraction off), so a contact's result does not depend on the lane
+// it fell in or on the instruction set the kernel was compiled for.
 #pragma once
 
 #include <cmath>
