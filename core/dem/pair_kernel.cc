@@ -13,6 +13,7 @@ namespace siloflow::dem {
 
 using simd::kLanes;
 using simd::Lanes;
+using simd::Pack;
 using simd::WideLanes;
 
 void PairArrays::resize(std::size_t pairs) {
@@ -56,9 +57,6 @@ namespace {
 // three in flight, on Zen 5: bench/RESULTS.md, "Eight lanes for the pairs".
 template <typename Block>
 constexpr int kBlocksInFlight = std::is_same_v<Block, WideLanes> ? 3 : 4;
-
-template <int N, typename Block>
-using Pack = simd::Pack<N, Block>;
 
 template <int N, typename Block>
 [[gnu::always_inline]] inline Vec3T<Pack<N, Block>> select3(simd::PackMask<N, Block> m,

@@ -37,7 +37,7 @@ using MaskOf = std::conditional_t<std::is_same_v<L, Lanes>, Mask, WideMask>;
 template <typename L>
 inline constexpr int kWidth = sizeof(L) / sizeof(double);
 
-template <LaneVector L = Lanes>
+template <LaneVector L>
 [[gnu::always_inline]] inline L splat(double v) {
   return L{} + v;
 }
@@ -95,12 +95,12 @@ template <LaneVector L>
 // N blocks of lanes in lockstep, operation by operation: the contact law is one long chain of
 // dependent square roots, divisions and products, and interleaving independent chains in the
 // instruction stream lets the core overlap their latencies.
-template <int N, LaneVector L = Lanes>
+template <int N, LaneVector L>
 struct Pack {
   static constexpr int size = N;
   L v[N];
 };
-template <int N, LaneVector L = Lanes>
+template <int N, LaneVector L>
 struct PackMask {
   MaskOf<L> v[N];
 };
@@ -144,7 +144,7 @@ template <int N, LaneVector L>
 }
 
 // N blocks of consecutive doubles as a Pack, and back.
-template <int N, LaneVector L = Lanes>
+template <int N, LaneVector L>
 [[gnu::always_inline]] inline Pack<N, L> load_pack(const double* p) {
   Pack<N, L> r;
   for (int k = 0; k < N; ++k) r.v[k] = load<L>(p + k * kWidth<L>);
