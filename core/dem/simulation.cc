@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -32,6 +33,7 @@ void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
   scratch.resize(static_cast<std::size_t>(team.size()));
 
   n = beads.size();
+  split_evenly();
   id.resize(n);
   crossed.assign(n, 0);
   for (auto* f : per_bead_doubles()) f->assign(n, 0.0);
@@ -69,6 +71,46 @@ void Simulation::Impl::fail_bad_bead(std::uint32_t index) const {
 
 // --- the step ---------------------------------------------------------------------------------
 
+void Simulation::Impl::split_evenly() {
+  const int nt = team.size();
+  range_start.resize(static_cast<std::size_t>(nt) + 1);
+  for (int t = 0; t <= nt; ++t)
+    range_start[static_cast<std::size_t>(t)] = ThreadTeam::begin(n, t, nt);
+}
+
+// At a rebuild, from the old ranges and the threads' busy time since the last one: each thread's
+// beads per second, and new ranges in proportion. The threads of a shared machine do not run
+// equally fast (on the 2 vCPU Zen 5 machine one waited 10–14 % of a step at the barrier for the
+// other, the work being equal to 1 %: bench/RESULTS.md). Halfway towards that split each time,
+// so that one noisy interval cannot swing it, and never under a quarter of an even share.
+void Simulation::Impl::balance_ranges(std::size_t n_old) {
+  const std::size_t nt = scratch.size();
+  std::vector<double> share(nt);
+  double speeds = 0.0;
+  bool measured = true;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const double beads = static_cast<double>(range_start[t + 1] - range_start[t]);
+    measured = measured && scratch[t].busy_s > 0.0 && beads > 0.0;
+    share[t] = measured ? beads / scratch[t].busy_s : 0.0;
+    speeds += share[t];
+  }
+  const double even = 1.0 / static_cast<double>(nt);
+  double total = 0.0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const double now = static_cast<double>(range_start[t + 1] - range_start[t]) /
+                       static_cast<double>(std::max<std::size_t>(1, n_old));
+    share[t] = std::max(0.25 * even, 0.5 * (now + (measured ? share[t] / speeds : even)));
+    total += share[t];
+    scratch[t].busy_s = 0.0;
+  }
+  double start = 0.0;
+  for (std::size_t t = 0; t + 1 < nt; ++t) {
+    start += share[t] / total;
+    range_start[t + 1] = std::min(n, static_cast<std::size_t>(start * static_cast<double>(n)));
+  }
+  range_start[nt] = n;
+}
+
 // The first half-kick and the drift (force_kernels.h); then this thread's exit-line crossings, to
 // complete once the step's final velocity is known.
 void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
@@ -83,11 +125,15 @@ void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
 // and their ring of slots is reused by the chunks after, so that they never travel to memory. A
 // chunk can be finished as soon as its pairs are, since a bead's pairs are the ones it owns and the
 // ones owned by beads before it. The head of a thread's range (the beads that are partners of
-// earlier threads' pairs) is finished after the barrier, once those pairs are done; its own pairs
-// come first, before any bead they reach has moved on.
+// earlier threads' pairs) is finished last, once those pairs are done; its own pairs come first,
+// before any bead they reach has moved on. The tail's pairs (those that reach into later threads'
+// heads) come next, and the thread says so: the later threads then finish their heads without
+// waiting at a barrier for this thread's whole sweep, and this thread does not wait for theirs.
 void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  const std::size_t b = begin(tid), h = head_end[static_cast<std::size_t>(tid)], e = end(tid);
+  const auto t = static_cast<std::size_t>(tid);
+  const std::size_t b = begin(tid), h = head_end[t], tail = tail_begin[t], e = end(tid);
+  const auto started = std::chrono::steady_clock::now();
   const bool drift = next_step.has_value();
   watch_crossings(tid);
   ts.candidates.clear();
@@ -95,18 +141,24 @@ void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   double max_overlap = 0.0;
   DriftOutcome out;
   pair_loads(tid, b, h, max_overlap);
+  pair_loads(tid, tail, e, max_overlap);
+  tails_done[t].raise(++ts.sweeps);
   for (std::size_t c0 = h; c0 < e; c0 += kSweepChunk) {
     const std::size_t c1 = std::min(c0 + kSweepChunk, e);
-    pair_loads(tid, c0, c1, max_overlap);
+    if (c0 < tail) pair_loads(tid, c0, std::min(c1, tail), max_overlap);
     max_overlap = std::max(max_overlap, wall_forces(ts, c0, c1));
     finish_range(ts, c0, c1, drift, out);
   }
-  team.barrier();
+  const auto waited = std::chrono::steady_clock::now();
+  for (std::size_t earlier = 0; earlier < t; ++earlier) tails_done[earlier].wait_for(ts.sweeps);
+  const auto resumed = std::chrono::steady_clock::now();
   max_overlap = std::max(max_overlap, wall_forces(ts, b, h));
   finish_range(ts, b, h, drift, out);
   ts.wall_force[kWallKindCount] = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
   ts.max_overlap = std::max(max_overlap, out.max_overlap);
   complete_crossings(tid);
+  ts.busy_s += std::chrono::duration<double>(waited - started).count() +
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - resumed).count();
   if (!drift) return;
   // The head's crossings were found last: back to bead order.
   std::sort(
@@ -171,35 +223,47 @@ KickExtras Simulation::Impl::kick_extras(std::size_t first, std::size_t last) co
   return {near_wall.data() + from, wall_load.data() + from, count, c.mass_g * kGravity_cm_s2};
 }
 
-// After a new list: each thread's head, the slot of every pair's load, the incidence table
+// After a new list: each thread's head and tail, the slot of every pair's load, the incidence table
 // that reads them, and the beads near a wall. A thread's ring holds as many loads as are written,
-// in its sweep, between a load and the last time a bead reads it: the bead's chunk, or a later
-// thread's head.
+// in its sweep, between a load and the last time a bead reads it: the bead's chunk.
 void Simulation::Impl::lay_out_pair_loads() {
   const auto nt = static_cast<std::size_t>(team.size());
   head_end.assign(nt, 0);
+  tail_begin.assign(nt, 0);
   for (std::size_t t = 0; t < nt; ++t) {
     const int ti = static_cast<int>(t);
+    const std::size_t e = end(ti);
     std::size_t h = begin(ti);
     for (std::size_t p = 0; p < pair_offset[begin(ti)]; ++p) {
       h = std::max<std::size_t>(h, pairs.partner[p] + 1);
     }
-    head_end[t] = std::min(h, end(ti));
+    head_end[t] = std::min(h, e);
+    // Pairs come by owner: the first to reach past the range has the tail's first bead.
+    tail_begin[t] = e;
+    for (std::size_t p = pair_offset[head_end[t]]; p < pair_offset[e]; ++p) {
+      if (pairs.partner[p] >= e) {
+        tail_begin[t] = pairs.owner[p];
+        break;
+      }
+    }
   }
   pair_slot.resize(pairs.size());
   ring_begin.assign(nt, 0);
   ring_end.assign(nt, 0);
   std::size_t next = 0;
   for (std::size_t t = 0; t < nt; ++t) {
-    const std::size_t b = begin(static_cast<int>(t)), h = head_end[t], e = end(static_cast<int>(t));
-    for (std::size_t p = pair_offset[b]; p < pair_offset[h]; ++p) {
-      pair_slot[p] = static_cast<std::uint32_t>(next++);
+    const std::size_t b = begin(static_cast<int>(t)), h = head_end[t], tail = tail_begin[t],
+                      e = end(static_cast<int>(t));
+    for (const auto [from, to] : {std::array{b, h}, std::array{tail, e}}) {
+      for (std::size_t p = pair_offset[from]; p < pair_offset[to]; ++p) {
+        pair_slot[p] = static_cast<std::uint32_t>(next++);
+      }
     }
-    const std::size_t first = pair_offset[h], last = pair_offset[e];
+    // The ring's pairs reach no bead past the range: those are the tail's.
+    const std::size_t first = pair_offset[h], last = pair_offset[tail];
     const auto written_by_then = [&](std::size_t bead) {
-      if (bead >= e) return last;
-      return static_cast<std::size_t>(
-          pair_offset[std::min(h + ((bead - h) / kSweepChunk + 1) * kSweepChunk, e)]);
+      const std::size_t chunk_end = std::min(h + ((bead - h) / kSweepChunk + 1) * kSweepChunk, e);
+      return static_cast<std::size_t>(pair_offset[std::min(chunk_end, tail)]);
     };
     std::size_t size = 0;
     for (std::size_t p = first; p < last; ++p) {
@@ -342,36 +406,34 @@ void Simulation::Impl::complete_crossings(int tid) {
   }
 }
 
-bool Simulation::Impl::overlap_exceeded() const {
+void Simulation::Impl::reduce_step_flags() {
+  StepFlags f;
+  const double bound = config.numerics.max_overlap_over_d * c.diameter_cm;
   for (const ThreadScratch& ts : scratch) {
-    if (ts.max_overlap > config.numerics.max_overlap_over_d * c.diameter_cm) return true;
+    f.overlap_exceeded = f.overlap_exceeded || ts.max_overlap > bound;
+    f.bead_failed = f.bead_failed || ts.bad_index != kNone;
+    f.crossings = f.crossings || !ts.pending.empty();
+    f.max_displacement2 = std::max(f.max_displacement2, ts.max_displacement2);
   }
-  return false;
+  step_flags = f;
 }
 
 void Simulation::Impl::body(int tid, std::int64_t steps) {
   const double trigger2 = 0.25 * skin_cm * skin_cm;
-  const std::size_t nt = scratch.size();
   const std::int64_t first_step = step;
   if (tid == 0) steps_done = 0;
   // Each sweep over the beads but the last finishes one step and starts the next.
   integrate_first(tid, first_step);
   for (std::int64_t s = 0; s < steps; ++s) {
-    team.barrier();
+    team.barrier([this] { reduce_step_flags(); });
     // Every thread reads the same flags and so takes the same branch. The last sweep's overlap
     // came before its drift.
-    if (s > 0 && overlap_exceeded()) return;
-    double maxd2 = 0.0;
-    for (std::size_t t = 0; t < nt; ++t) {
-      if (scratch[t].bad_index != kNone) return;
-      maxd2 = std::max(maxd2, scratch[t].max_displacement2);
-    }
+    const StepFlags flags = step_flags;
+    if ((s > 0 && flags.overlap_exceeded) || flags.bead_failed) return;
     // Thread 0 gathers the step's crossings into `pending`, which every thread reads first
     // thing in its sweep: a barrier in between whenever the list changes (a thread's crossings
     // to add, or last step's to clear). Few steps have a crossing, so few pay for it.
-    bool gather = scratch[static_cast<std::size_t>(tid)].pending_seen;
-    for (const auto& ts : scratch) gather = gather || !ts.pending.empty();
-    if (gather) {
+    if (scratch[static_cast<std::size_t>(tid)].pending_seen || flags.crossings) {
       if (tid == 0) {
         pending.clear();
         for (auto& ts : scratch) {
@@ -383,7 +445,7 @@ void Simulation::Impl::body(int tid, std::int64_t steps) {
       }
       team.barrier();
     }
-    if (rebuild_needed || maxd2 > trigger2) rebuild(tid);
+    if (rebuild_needed || flags.max_displacement2 > trigger2) rebuild(tid);
     const bool last = s + 1 == steps;
     sweep(tid, last ? std::optional<std::int64_t>{} : first_step + s + 1);
     if (tid == 0) steps_done = s + 1;
@@ -394,9 +456,16 @@ void Simulation::Impl::body(int tid, std::int64_t steps) {
 
 void Simulation::Impl::rebuild(int tid) {
   team.barrier();  // everyone has read rebuild_needed and the displacement flags
+  const std::size_t n_old = n;
   if (tid == 0) {
     rebuild_sort();
     rebuild_history();
+  }
+  team.barrier();
+  rebuild_permute(tid);
+  if (tid == 0) {
+    n = order.size();
+    balance_ranges(n_old);
     counts.resize(n);
   }
   team.barrier();
@@ -533,15 +602,22 @@ void Simulation::Impl::rebuild_history() {
       hist_xi[3 * k + 2] = sign * xi[2];
     }
   }
+}
 
-  // Bead arrays into the new order.
+// The bead arrays into the new order, each thread a share of the new places; an array's buffers
+// swap once every thread has done its share (perf put the permutation, done by one thread while
+// the others waited, at some 2 % of a flowing paper bed's step on two threads).
+void Simulation::Impl::rebuild_permute(int tid) {
+  const std::size_t n_new = order.size();
+  const std::size_t from = ThreadTeam::begin(n_new, tid, team.size()),
+                    to = ThreadTeam::begin(n_new, tid + 1, team.size());
   auto permute = [&](auto& v, std::size_t stride, auto& tmp) {
-    tmp.resize(n_new * stride);
-    for (std::size_t k = 0; k < n_new; ++k) {
-      const std::size_t from = order[k];
-      for (std::size_t s = 0; s < stride; ++s) tmp[k * stride + s] = v[from * stride + s];
+    team.barrier([&] { tmp.resize(n_new * stride); });
+    for (std::size_t k = from; k < to; ++k) {
+      const std::size_t old = order[k];
+      for (std::size_t s = 0; s < stride; ++s) tmp[k * stride + s] = v[old * stride + s];
     }
-    v.swap(tmp);
+    team.barrier([&] { v.swap(tmp); });
   };
   for (auto* f : per_bead_doubles()) permute(*f, 1, tmp_d1);
   permute(motion, 1, tmp_motion);
@@ -549,7 +625,6 @@ void Simulation::Impl::rebuild_history() {
   permute(crossed, 1, tmp_u8);
   permute(wall_seg, kWallSlots, tmp_i8);
   permute(wall_xi, kWallSlots * 3, tmp_d9);
-  n = n_new;
 }
 
 // Calls visit(j) for every later bead j within the cutoff of bead i: the own cell (later beads

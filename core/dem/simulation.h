@@ -63,6 +63,7 @@ class Simulation {
   std::int64_t beads_reinjected() const;  // fell below the removal depth and were put back on top
 
   // Total force the beads exert on walls of one kind, and on the plates, in the last step (dyn).
+  // Summed per thread and then over the threads: its last bits depend on their ranges.
   std::array<double, 3> wall_force_dyn(WallKind kind) const;
   std::array<double, 3> plate_force_dyn() const;
 

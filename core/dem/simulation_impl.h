@@ -53,17 +53,25 @@ struct alignas(64) ThreadScratch {
   // Impl::pending was not empty when this thread last read it: the next step must clear it, behind
   // a barrier. Every thread read the same list, so every thread holds the same flag.
   bool pending_seen = false;
+  std::uint64_t sweeps = 0;  // every thread sweeps as often as the others
+  double busy_s = 0.0;       // in its sweeps since the last rebuild, waits left out
 };
 
 }  // namespace detail
 
 struct Simulation::Impl {
   Impl(const SimulationConfig& cfg, int threads)
-      : config(cfg), c(derive_contact_constants(cfg.material)), team(threads), rng(cfg.seed) {}
+      : config(cfg),
+        c(derive_contact_constants(cfg.material)),
+        team(threads),
+        tails_done(static_cast<std::size_t>(threads)),
+        rng(cfg.seed) {}
 
   SimulationConfig config;
   ContactConstants c;
   ThreadTeam team;
+  // Per thread: raised to its sweep count once its tail's pairs are done (Impl::sweep).
+  std::vector<TeamSignal> tails_done;
   Rng rng;
   double dt = 0, half_dt = 0, inv_mass = 0, inv_inertia = 0, gap_cm = 0;
   double skin_cm = 0, cutoff2 = 0, removal_z = 0, walls_top = 0, x_limit = 0;
@@ -102,10 +110,12 @@ struct Simulation::Impl {
   std::vector<std::uint32_t> pair_offset;
   PairArrays pairs;
   IncidenceTable incidences;
-  // Where each pair's load goes (Impl::sweep): per thread, a ring for the pairs of the beads past
-  // its head, reused chunk after chunk once no bead needs a record any more, and a slot each for
-  // its head's pairs; the last slot stays zero.
-  std::vector<std::size_t> head_end;              // per thread
+  // Where each pair's load goes (Impl::sweep): per thread, a ring for the pairs of the beads
+  // between its head and its tail, reused chunk after chunk once no bead needs a record any more,
+  // and a slot each for its head's and its tail's pairs; the last slot stays zero. A thread's head
+  // is its beads that are partners of earlier threads' pairs; its tail, its last beads from the
+  // first that owns a pair with a later thread's bead.
+  std::vector<std::size_t> head_end, tail_begin;  // per thread
   std::vector<std::size_t> ring_begin, ring_end;  // per thread: its ring's slots
   std::vector<std::uint32_t> pair_slot;           // per pair
 
@@ -138,8 +148,13 @@ struct Simulation::Impl {
     return {x_limit, gap_cm, walls_top, half_dt * inv_mass, half_dt * inv_inertia};
   }
 
-  std::size_t begin(int t) const { return ThreadTeam::begin(n, t, team.size()); }
-  std::size_t end(int t) const { return ThreadTeam::begin(n, t + 1, team.size()); }
+  // Each thread's beads: [range_start[t], range_start[t + 1]). Results do not depend on where the
+  // ranges end, so they follow the threads' speeds (balance_ranges).
+  std::vector<std::size_t> range_start;
+  std::size_t begin(int t) const { return range_start[static_cast<std::size_t>(t)]; }
+  std::size_t end(int t) const { return range_start[static_cast<std::size_t>(t) + 1]; }
+  void split_evenly();
+  void balance_ranges(std::size_t n_old);
 
   void setup(const std::vector<BeadState>& beads);
   void body(int tid, std::int64_t steps);
@@ -153,13 +168,21 @@ struct Simulation::Impl {
   std::array<std::size_t, 2> near_wall_span(std::size_t first, std::size_t last) const;
   KickExtras kick_extras(std::size_t first, std::size_t last) const;
   void lay_out_pair_loads();  // after a new list: heads, rings, incidence table, near_wall
-  bool overlap_exceeded() const;
+  // What every thread decides the next step by, from every thread's last sweep: reduced by the last
+  // thread to reach the step's barrier, since a thread may write its next sweep's before the
+  // others have read these.
+  struct StepFlags {
+    bool overlap_exceeded = false, bead_failed = false, crossings = false;
+    double max_displacement2 = 0.0;
+  } step_flags;
+  void reduce_step_flags();
   void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now);
   void watch_crossings(int tid);
   void complete_crossings(int tid);
   void rebuild(int tid);
-  void rebuild_sort();     // serial: remove/reinject, cell sort, old → new map
-  void rebuild_history();  // serial: the old list's springs by new index; beads reordered
+  void rebuild_sort();            // serial: remove/reinject, cell sort, old → new map
+  void rebuild_history();         // serial: the old list's springs by new index
+  void rebuild_permute(int tid);  // the beads into the new order
   template <typename Visit>
   void for_each_half_neighbour(std::size_t i, Visit visit) const;
   void rebuild_count(int tid);

@@ -88,6 +88,7 @@ void Simulation::restore_state(StateReader& in) {
   s.rng.set_state(in.get<std::array<std::uint64_t, 4>>());
   s.id = in.get_vector<std::int64_t>();
   s.n = s.id.size();
+  s.split_evenly();
   s.crossed = in.get_vector<std::uint8_t>();
   std::array<std::vector<double>, 3> position;
   for (auto& axis : position) axis = in.get_vector<double>();

@@ -30,7 +30,24 @@ class FlushSubnormals {
 #endif
 };
 
+// Spin briefly (a step's phases are tens of microseconds), then give the core away if it is
+// contended.
+template <typename Done>
+void wait_until(Done done) {
+  for (int spins = 0; !done();) {
+    if (++spins < 4096) {
+      SILOFLOW_PAUSE();
+    } else {
+      std::this_thread::yield();
+    }
+  }
+}
+
 }  // namespace
+
+void TeamSignal::wait_for(std::uint64_t count) const {
+  wait_until([&] { return value_.load(std::memory_order_acquire) >= count; });
+}
 
 ThreadTeam::ThreadTeam(int threads) : size_(threads) {
   if (threads < 1) throw std::invalid_argument("thread count must be at least 1");
@@ -91,23 +108,8 @@ void ThreadTeam::run(const std::function<void(int)>& body) {
   if (error_) std::rethrow_exception(error_);
 }
 
-void ThreadTeam::barrier() {
-  if (size_ == 1) return;
-  const unsigned gen = barrier_generation_.load(std::memory_order_acquire);
-  if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == size_) {
-    arrived_.store(0, std::memory_order_relaxed);
-    barrier_generation_.fetch_add(1, std::memory_order_acq_rel);
-    return;
-  }
-  // Spin briefly (phases are tens of microseconds), then give the core away if it is contended.
-  int spins = 0;
-  while (barrier_generation_.load(std::memory_order_acquire) == gen) {
-    if (++spins < 4096) {
-      SILOFLOW_PAUSE();
-    } else {
-      std::this_thread::yield();
-    }
-  }
+void ThreadTeam::wait_for_generation_after(unsigned gen) const {
+  wait_until([&] { return barrier_generation_.load(std::memory_order_acquire) != gen; });
 }
 
 }  // namespace siloflow::dem

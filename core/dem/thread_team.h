@@ -1,10 +1,11 @@
 // A fixed team of threads that run one body together and meet at barriers. The caller is thread 0.
-// Each thread owns a fixed range of beads, so a result never depends on scheduling.
+// Each thread owns a range of beads in a step, so a result never depends on scheduling.
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <mutex>
@@ -12,6 +13,19 @@
 #include <vector>
 
 namespace siloflow::dem {
+
+// A count that one thread raises and others wait for: "my part of sweep k is done", where the
+// raising thread has no reason to wait for anyone, as a barrier would make it. Release on raise,
+// acquire on wait: what the raiser wrote before is visible to the waiter after.
+class alignas(64) TeamSignal {
+ public:
+  void raise(std::uint64_t count) { value_.store(count, std::memory_order_release); }
+  // Returns once the count is at least `count`: spins, then yields, as ThreadTeam::barrier does.
+  void wait_for(std::uint64_t count) const;
+
+ private:
+  std::atomic<std::uint64_t> value_{0};
+};
 
 class ThreadTeam {
  public:
@@ -26,15 +40,35 @@ class ThreadTeam {
   void run(const std::function<void(int)>& body);
 
   // Called by every thread of a running body; returns when all have arrived.
-  void barrier();
+  void barrier() {
+    barrier([] {});
+  }
+  // As barrier(), and the last thread to arrive calls last() before any thread leaves: last() may
+  // read what every thread wrote before arriving, and every thread reads what it wrote after.
+  template <typename Last>
+  void barrier(Last&& last) {
+    if (size_ == 1) {
+      last();
+      return;
+    }
+    const unsigned gen = barrier_generation_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == size_) {
+      last();
+      arrived_.store(0, std::memory_order_relaxed);
+      barrier_generation_.fetch_add(1, std::memory_order_acq_rel);
+      return;
+    }
+    wait_for_generation_after(gen);
+  }
 
-  // The half-open range [begin, end) of n items that thread t owns.
+  // The half-open range [begin, end) of n items that thread t owns in an even split.
   static std::size_t begin(std::size_t n, int t, int threads) {
     return n * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
   }
 
  private:
   void worker_loop(int index);
+  void wait_for_generation_after(unsigned gen) const;
 
   int size_;
   std::vector<std::thread> workers_;

@@ -1,6 +1,7 @@
-// The same seed gives bitwise-identical trajectories with 1 and 2 threads (a result must never
-// depend on how many cores ran it), and whether the steps are taken in one call or one by one
-// (inside a call each pass over the beads finishes a step and starts the next).
+// The same seed gives bitwise-identical trajectories with 1, 2 or more threads (a result must
+// never depend on how many cores ran it, nor on where their ranges of beads end), and whether the
+// steps are taken in one call or one by one (inside a call each pass over the beads finishes a step
+// and starts the next).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -77,6 +78,16 @@ TEST(Determinism, AWideBedGivesTheSameStateWithOneAndTwoThreadsAndStepByStep) {
   const Outcome one = wide_bed(1, 200);
   expect_same_beads(one, wide_bed(2, 200));
   expect_same_beads(one, wide_bed(2, 1));
+}
+
+// Ranges narrower than a row of the packing (six threads on 150 beads in a 3 cm silo, some 30
+// beads a row), so that a thread's head holds partners of pairs from two threads back and its tail
+// reaches two threads ahead; and ranges that follow the threads' measured speeds, which six
+// threads on fewer cores make uneven and changing.
+TEST(Determinism, ThreadsOfLessThanARowEachGiveTheStateOfOne) {
+  const dem::SimulationConfig config = testing::small_reinjecting_hopper(7);
+  const Outcome one = run(config, 150, 7, 1, 3000, 3000, 1000);
+  expect_same_beads(one, run(config, 150, 7, 6, 3000, 3000, 1000));
 }
 
 }  // namespace
