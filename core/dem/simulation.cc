@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -90,8 +89,8 @@ void Simulation::Impl::balance_ranges(std::size_t n_old) {
   bool measured = true;
   for (std::size_t t = 0; t < nt; ++t) {
     const double beads = static_cast<double>(range_start[t + 1] - range_start[t]);
-    measured = measured && scratch[t].busy_s > 0.0 && beads > 0.0;
-    share[t] = measured ? beads / scratch[t].busy_s : 0.0;
+    measured = measured && scratch[t].busy_ticks > 0 && beads > 0.0;
+    share[t] = measured ? beads / static_cast<double>(scratch[t].busy_ticks) : 0.0;
     speeds += share[t];
   }
   const double even = 1.0 / static_cast<double>(nt);
@@ -101,7 +100,7 @@ void Simulation::Impl::balance_ranges(std::size_t n_old) {
                        static_cast<double>(std::max<std::size_t>(1, n_old));
     share[t] = std::max(0.25 * even, 0.5 * (now + (measured ? share[t] / speeds : even)));
     total += share[t];
-    scratch[t].busy_s = 0.0;
+    scratch[t].busy_ticks = 0;
   }
   double start = 0.0;
   for (std::size_t t = 0; t + 1 < nt; ++t) {
@@ -133,7 +132,7 @@ void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   const auto t = static_cast<std::size_t>(tid);
   const std::size_t b = begin(tid), h = head_end[t], tail = tail_begin[t], e = end(tid);
-  const auto started = std::chrono::steady_clock::now();
+  const std::uint64_t started = tick_count();
   const bool drift = next_step.has_value();
   watch_crossings(tid);
   ts.candidates.clear();
@@ -149,16 +148,15 @@ void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
     max_overlap = std::max(max_overlap, wall_forces(ts, c0, c1));
     finish_range(ts, c0, c1, drift, out);
   }
-  const auto waited = std::chrono::steady_clock::now();
+  const std::uint64_t waited = tick_count();
   for (std::size_t earlier = 0; earlier < t; ++earlier) tails_done[earlier].wait_for(ts.sweeps);
-  const auto resumed = std::chrono::steady_clock::now();
+  const std::uint64_t resumed = tick_count();
   max_overlap = std::max(max_overlap, wall_forces(ts, b, h));
   finish_range(ts, b, h, drift, out);
   ts.wall_force[kWallKindCount] = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
   ts.max_overlap = std::max(max_overlap, out.max_overlap);
   complete_crossings(tid);
-  ts.busy_s += std::chrono::duration<double>(waited - started).count() +
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - resumed).count();
+  ts.busy_ticks += (waited - started) + (tick_count() - resumed);
   if (!drift) return;
   // The head's crossings were found last: back to bead order.
   std::sort(

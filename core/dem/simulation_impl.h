@@ -53,8 +53,8 @@ struct alignas(64) ThreadScratch {
   // Impl::pending was not empty when this thread last read it: the next step must clear it, behind
   // a barrier. Every thread read the same list, so every thread holds the same flag.
   bool pending_seen = false;
-  std::uint64_t sweeps = 0;  // every thread sweeps as often as the others
-  double busy_s = 0.0;       // in its sweeps since the last rebuild, waits left out
+  std::uint64_t sweeps = 0;      // every thread sweeps as often as the others
+  std::uint64_t busy_ticks = 0;  // in its sweeps since the last rebuild, waits left out
 };
 
 }  // namespace detail

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -12,7 +13,22 @@
 #include <thread>
 #include <vector>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <x86intrin.h>
+#endif
+
 namespace siloflow::dem {
+
+// A cheap clock for comparing how long the threads were busy: the time-stamp counter where there is
+// one (a steady_clock read took some 4 µs on the 2 vCPU KVM machine, three a step cost 3–4 % of a
+// standard-bed step on one thread), steady_clock's ticks elsewhere. Only ratios mean anything.
+inline std::uint64_t tick_count() {
+#if defined(__x86_64__) || defined(__i386__)
+  return __rdtsc();
+#else
+  return static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+#endif
+}
 
 // A count that one thread raises and others wait for: "my part of sweep k is done", where the
 // raising thread has no reason to wait for anyone, as a barrier would make it. Release on raise,
