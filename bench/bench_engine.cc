@@ -6,6 +6,9 @@
 // --cases=paper-point (not in the default set: it is a whole run) times one flow-rate point as
 // `siloflow run` makes it with its defaults, phase by phase:
 //   case=paper-point threads=2 wall_s=... settle_s=... discharge_s=... steps=... settle_steps=...
+// --cases=paper-flowing (not in the default set either) times 0.02 s of that point's discharge
+// once the flow is established, from a state it makes once (some 11 minutes on 2 threads) and
+// keeps in --settled-cache.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -173,6 +176,62 @@ void run_paper_point(const std::vector<int>& thread_counts, double scale) {
   }
 }
 
+// The paper point's discharge once the flow is established: its state 0.15 s after the opening
+// (some 1000 beads out, the rebuilds every 50-60 steps that the free-falling beads bring), made
+// once and kept in the cache folder, then `window_s` of it timed from that state for each thread
+// count, the probes and the protocol included. ns_per_particle_step counts the beads above the exit
+// line.
+class FlowingWindow : public protocol::DischargeObserver {
+ public:
+  FlowingWindow(double until_s, bool save) : until_s_(until_s), save_(save) {}
+  void on_progress(const protocol::Progress& p) override {
+    if (p.phase != protocol::Phase::kDischarging) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (steps_at_start_ < 0) started_ = now, steps_at_start_ = p.steps;  // after the restore
+    last_ = now, steps_ = p.steps - steps_at_start_, beads_ = p.beads_above_exit;
+    done_ = p.phase_time_s >= until_s_;
+  }
+  bool checkpoint_due() override { return save_ && done_; }
+  void on_checkpoint(protocol::Checkpoint c) override { state_ = std::move(c.state); }
+  bool cancel_requested() override { return done_ && (!save_ || !state_.empty()); }
+
+  double seconds() const { return std::chrono::duration<double>(last_ - started_).count(); }
+  const double until_s_;
+  const bool save_;
+  bool done_ = false;
+  std::string state_;
+  std::chrono::steady_clock::time_point started_, last_;
+  std::int64_t steps_at_start_ = -1, steps_ = 0, beads_ = 0;
+};
+
+void run_paper_flowing(const std::vector<int>& thread_counts, double scale,
+                       const std::string& cache) {
+  constexpr double kFlowingAt_s = 0.15, kWindow_s = 0.02;
+  const protocol::DischargeSpec spec;
+  const std::string path = cache.empty() ? "" : cache + "/paper-flowing-0.15s.state";
+  std::string state;
+  if (std::ifstream in(path, std::ios::binary); !path.empty() && in) {
+    state.assign(std::istreambuf_iterator<char>(in), {});
+  } else {
+    FlowingWindow make(kFlowingAt_s, true);
+    protocol::run_discharge(spec, thread_counts.back(), &make);
+    state = make.state_;
+    if (!path.empty()) std::ofstream(path, std::ios::binary) << state;
+    std::fprintf(stderr, "# paper-flowing: state at %.2f s after the opening made\n", kFlowingAt_s);
+  }
+  for (int threads : thread_counts) {
+    FlowingWindow window(kFlowingAt_s + kWindow_s * scale, false);
+    protocol::run_discharge(spec, threads, &window, state);
+    const double beads = static_cast<double>(window.beads_);
+    std::printf("case=paper-flowing threads=%d ns_per_particle_step=%.1f rss_bytes_per_bead=%.0f\n",
+                threads, 1e9 * window.seconds() / (static_cast<double>(window.steps_) * beads),
+                static_cast<double>(rss_bytes()) / beads);
+    std::fprintf(stderr, "#   %d threads: %lld steps in %.2f s\n", threads,
+                 static_cast<long long>(window.steps_), window.seconds());
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -197,7 +256,8 @@ int main(int argc, char** argv) {
       scale = std::atof(a.c_str() + 8);  // fraction of every step count, for a quick look
     } else {
       std::fprintf(stderr,
-                   "usage: bench_engine [--cases=standard,large,paper,paper-point] [--threads=1,2] "
+                   "usage: bench_engine [--cases=standard,large,paper,paper-point,paper-flowing] "
+                   "[--threads=1,2] "
                    "[--scale=1] [--probes] [--settled-cache=DIR] [--skin=D]\n");
       return 2;
     }
@@ -216,12 +276,17 @@ int main(int argc, char** argv) {
       run_paper_point(thread_counts, scale);
       continue;
     }
+    if (name == "paper-flowing") {
+      run_paper_flowing(thread_counts, scale, cache);
+      continue;
+    }
     bool found = false;
     for (const auto& c : all) {
       if (c.name == name) run_case(c, thread_counts, probes, cache, skin), found = true;
     }
     if (!found) {
-      std::fprintf(stderr, "unknown case '%s' (standard, large, paper, paper-point)\n",
+      std::fprintf(stderr,
+                   "unknown case '%s' (standard, large, paper, paper-point, paper-flowing)\n",
                    name.c_str());
       return 2;
     }
