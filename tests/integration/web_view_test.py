@@ -35,9 +35,10 @@ from waiting import wait_for  # noqa: E402  (tests/waiting.py)
 
 SCRIPT_OWNER = "<script>alert(1)</script>"
 SCRIPT_LABEL = "fig. 2b <img src=x onerror=alert(2)> <script>alert(3)</script>"
-# Small runs: a 3 cm silo of 500 beads, reinjected; the first measures blocks for some seconds,
-# so the page sees it run, the second is short.
-LONG_JOB = "--width 3cm --radius 0.4cm --beads 500 --reinject --blocks 14 --block-size 20 " \
+# Small runs in a 3 cm silo, reinjected. The first (1500 beads) measures blocks for some ten
+# seconds, so that the job's page sees it run: with 500 beads it could finish before the page had
+# loaded on a fast machine, and the chart then never grew. The second (500 beads) is short.
+LONG_JOB = "--width 3cm --radius 0.4cm --beads 1500 --reinject --blocks 14 --block-size 20 " \
            "--settle-time 0.05s"
 SHORT_JOB = "--width 3cm --radius 0.5cm --beads 500 --reinject --blocks 3 --block-size 20 " \
             "--settle-time 0.05s"
