@@ -78,9 +78,9 @@ void Simulation::Impl::split_evenly() {
 }
 
 // At a rebuild, from the old ranges and the threads' busy time since the last one: each thread's
-// beads per second, and new ranges in proportion. The threads of a shared machine do not run
-// equally fast (on the 2 vCPU Zen 5 machine one waited 10–14 % of a step at the barrier for the
-// other, the work being equal to 1 %: bench/RESULTS.md). Halfway towards that split each time,
+// beads per tick, and new ranges in proportion. The threads of a shared machine do not run equally
+// fast (on the 2 vCPU Zen 5 machine one thread's kernels took 14 % longer than the other's for the
+// same work, and the faster one waited: bench/RESULTS.md). Halfway towards that split each time,
 // so that one noisy interval cannot swing it, and never under a quarter of an even share.
 void Simulation::Impl::balance_ranges(std::size_t n_old) {
   const std::size_t nt = scratch.size();
