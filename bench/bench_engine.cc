@@ -178,9 +178,9 @@ void run_paper_point(const std::vector<int>& thread_counts, double scale) {
 
 // The paper point's discharge once the flow is established: its state 0.15 s after the opening
 // (some 1000 beads out, the rebuilds every 50-60 steps that the free-falling beads bring), made
-// once and kept in the cache folder, then `window_s` of it timed from that state for each thread
-// count, the probes and the protocol included. ns_per_particle_step counts the beads above the exit
-// line.
+// once and kept in the cache folder, then 0.02 s of it (kWindow_s, times --scale) timed from that
+// state for each thread count, the probes and the protocol included. ns_per_particle_step counts
+// the beads above the exit line.
 class FlowingWindow : public protocol::DischargeObserver {
  public:
   FlowingWindow(double until_s, bool save) : until_s_(until_s), save_(save) {}
@@ -257,8 +257,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_engine [--cases=standard,large,paper,paper-point,paper-flowing] "
-                   "[--threads=1,2] "
-                   "[--scale=1] [--probes] [--settled-cache=DIR] [--skin=D]\n");
+                   "[--threads=1,2] [--scale=1] [--probes] [--settled-cache=DIR] [--skin=D]\n");
       return 2;
     }
   }
