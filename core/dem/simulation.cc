@@ -457,10 +457,9 @@ void Simulation::Impl::rebuild(int tid) {
   const std::size_t n_old = n;
   if (tid == 0) {
     rebuild_sort();
-    rebuild_history();
+    keep_last_list();
   }
-  team.barrier();
-  rebuild_permute(tid);
+  rebuild_permute(tid);  // starts at a barrier
   if (tid == 0) {
     n = order.size();
     balance_ranges(n_old);
@@ -569,53 +568,52 @@ void Simulation::Impl::reinject_bead(std::uint32_t i) {
   std::fill_n(&wall_xi[i * kWallSlots * 3], kWallSlots * 3, 0.0);
 }
 
-void Simulation::Impl::rebuild_history() {
-  const std::size_t n_old = n, n_new = order.size();
-  // The old list's live springs, canonical from the lower new index's side.
-  hist_offset.assign(n_new + 1, 0);
-  for (std::size_t i = 0; i < n_old; ++i) {
-    for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
-      const double xi[3] = {pairs.spring[0][p], pairs.spring[1][p], pairs.spring[2][p]};
-      if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) continue;
-      const std::uint32_t a = old_to_new[i], b = old_to_new[pairs.partner[p]];
-      if (a == kNone || b == kNone) continue;
-      ++hist_offset[std::min(a, b) + 1];
-    }
+void Simulation::Impl::keep_last_list() {
+  std::swap(last_pair_offset, pair_offset);
+  std::swap(last_partner, pairs.partner);
+  std::swap(last_spring, pairs.spring);
+}
+
+// The spring that new beads i < j had in the old list, from its owner's side there (the lower old
+// index), turned to i's: zero where they were no pair or their spring was zero. Each thread looks
+// up its own beads' pairs, where a serial pass once sorted the old springs by new owner (some
+// 1 % of a flowing paper bed's step, bench/RESULTS.md).
+std::array<double, 3> Simulation::Impl::last_spring_of(std::uint32_t i, std::uint32_t j) const {
+  const std::uint32_t a = order[i], b = order[j];
+  const std::uint32_t owner = std::min(a, b), partner = std::max(a, b);
+  for (std::uint32_t p = last_pair_offset[owner]; p < last_pair_offset[owner + 1]; ++p) {
+    if (last_partner[p] != partner) continue;
+    const double xi[3] = {last_spring[0][p], last_spring[1][p], last_spring[2][p]};
+    if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) break;
+    const double sign = a < b ? 1.0 : -1.0;
+    return {sign * xi[0], sign * xi[1], sign * xi[2]};
   }
-  for (std::size_t k = 0; k < n_new; ++k) hist_offset[k + 1] += hist_offset[k];
-  hist_partner.resize(hist_offset[n_new]);
-  hist_xi.resize(3 * hist_offset[n_new]);
-  std::vector<std::uint32_t> fill(hist_offset.begin(), hist_offset.end() - 1);
-  for (std::size_t i = 0; i < n_old; ++i) {
-    for (std::uint32_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
-      const double xi[3] = {pairs.spring[0][p], pairs.spring[1][p], pairs.spring[2][p]};
-      if (xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0) continue;
-      const std::uint32_t a = old_to_new[i], b = old_to_new[pairs.partner[p]];
-      if (a == kNone || b == kNone) continue;
-      const double sign = a < b ? 1.0 : -1.0;
-      const std::uint32_t k = fill[std::min(a, b)]++;
-      hist_partner[k] = std::max(a, b);
-      hist_xi[3 * k] = sign * xi[0];
-      hist_xi[3 * k + 1] = sign * xi[1];
-      hist_xi[3 * k + 2] = sign * xi[2];
-    }
-  }
+  return {0.0, 0.0, 0.0};
 }
 
 // The bead arrays into the new order, each thread a share of the new places; an array's buffers
 // swap once every thread has done its share (perf put the permutation, done by one thread while
 // the others waited, at some 2 % of a flowing paper bed's step on two threads).
 void Simulation::Impl::rebuild_permute(int tid) {
+  team.barrier([&] {  // the sort is done; the spares sized for it
+    const std::size_t beads = order.size();
+    tmp_d1.resize(beads), tmp_motion.resize(beads), tmp_i64.resize(beads), tmp_u8.resize(beads);
+    tmp_i8.resize(beads * kWallSlots), tmp_d9.resize(beads * kWallSlots * 3);
+  });
   const std::size_t n_new = order.size();
   const std::size_t from = ThreadTeam::begin(n_new, tid, team.size()),
                     to = ThreadTeam::begin(n_new, tid + 1, team.size());
+  // One barrier an array: the spare that the swap hands back is resized with it, for the next
+  // array of its stride (a spare only ever shrinks here, as a rebuild never adds beads).
   auto permute = [&](auto& v, std::size_t stride, auto& tmp) {
-    team.barrier([&] { tmp.resize(n_new * stride); });
     for (std::size_t k = from; k < to; ++k) {
       const std::size_t old = order[k];
       for (std::size_t s = 0; s < stride; ++s) tmp[k * stride + s] = v[old * stride + s];
     }
-    team.barrier([&] { v.swap(tmp); });
+    team.barrier([&] {
+      v.swap(tmp);
+      tmp.resize(n_new * stride);
+    });
   };
   for (auto* f : per_bead_doubles()) permute(*f, 1, tmp_d1);
   permute(motion, 1, tmp_motion);
@@ -662,14 +660,8 @@ void Simulation::Impl::rebuild_fill(int tid) {
     for_each_half_neighbour(i, [&](std::uint32_t j) {
       pairs.owner[p] = static_cast<std::uint32_t>(i);
       pairs.partner[p] = j;
-      double xi[3] = {0.0, 0.0, 0.0};
-      for (std::uint32_t h = hist_offset[i]; h < hist_offset[i + 1]; ++h) {
-        if (hist_partner[h] == j) {
-          std::copy_n(&hist_xi[3 * h], 3, xi);
-          break;
-        }
-      }
-      for (int a = 0; a < 3; ++a) pairs.spring[static_cast<std::size_t>(a)][p] = xi[a];
+      const std::array<double, 3> xi = last_spring_of(static_cast<std::uint32_t>(i), j);
+      for (std::size_t a = 0; a < 3; ++a) pairs.spring[a][p] = xi[a];
       ++p;
     });
     wall_candidates(i, !walls_changed);
@@ -889,7 +881,8 @@ std::size_t Simulation::memory_bytes() const {
   bytes += s.pairs.bytes() + s.incidences.bytes();
   add(s.motion);
   add(s.order), add(s.old_to_new), add(s.cell_of), add(s.cell_start), add(s.counts);
-  add(s.hist_offset), add(s.hist_partner), add(s.hist_xi);
+  add(s.last_pair_offset), add(s.last_partner);
+  for (const auto& a : s.last_spring) add(a);
   add(s.tmp_d1), add(s.tmp_d9);
   return bytes;
 }

@@ -121,8 +121,10 @@ struct Simulation::Impl {
 
   // Rebuild scratch.
   std::vector<std::uint32_t> order, old_to_new, cell_of, cell_start, counts;
-  std::vector<std::uint32_t> hist_offset, hist_partner;
-  std::vector<double> hist_xi;
+  // The list being replaced, by old index, for rebuild_fill to find each new pair's spring in:
+  // swapped out of pair_offset and pairs, not copied.
+  std::vector<std::uint32_t> last_pair_offset, last_partner;
+  std::array<std::vector<double>, 3> last_spring;
   // One spare buffer per stride: permuting swaps buffers, and a shared spare would hand the
   // largest capacity to every array in turn.
   std::vector<double> tmp_d1, tmp_d9;
@@ -181,7 +183,8 @@ struct Simulation::Impl {
   void complete_crossings(int tid);
   void rebuild(int tid);
   void rebuild_sort();            // serial: remove/reinject, cell sort, old → new map
-  void rebuild_history();         // serial: the old list's springs by new index
+  void keep_last_list();          // serial: the old list set aside, in O(1)
+  std::array<double, 3> last_spring_of(std::uint32_t i, std::uint32_t j) const;
   void rebuild_permute(int tid);  // the beads into the new order
   template <typename Visit>
   void for_each_half_neighbour(std::size_t i, Visit visit) const;
