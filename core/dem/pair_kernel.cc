@@ -2,6 +2,8 @@
 // blocks in lockstep; and the incidence table the second half-kick sums them by.
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 
 #include "core/dem/contact_law.h"
 #include "core/dem/force_kernels.h"
@@ -85,15 +87,35 @@ struct RelativeMotion {
   Vec3T<Block> dr, dv, ws;
 };
 
-// Four pairs' relative motion, their records gathered by index (motion_lanes.h).
+// Four pairs' relative motion. Each pair's two records are combined row by row (two four-double
+// rows a record, as motion_lanes.h reads them) and only the four rows of differences transposed,
+// not the eight rows of records: half the shuffles, which bound this kernel more than its
+// arithmetic (eight lanes 19.0 → 17.0 ns per bead on the standard bed's pairs, four lanes under
+// AVX2 28.4 → 26.0; bench/RESULTS.md, "Differences before the transpose"). The same values lane
+// by lane: the second row is (vy, vz, wx, wy), differences then sums, and x − y is x + (−y) to
+// the bit, so one addition with the partner's first two signs flipped gives both.
 [[gnu::always_inline]] inline RelativeMotion<Lanes> relative_four(const MotionState* m,
                                                                   const std::uint32_t* owner,
                                                                   const std::uint32_t* partner) {
-  const auto gather = [m](const std::uint32_t* index) {
-    return motion_lanes(m[index[0]], m[index[1]], m[index[2]], m[index[3]]);
-  };
-  const MotionLanes i = gather(owner), j = gather(partner);
-  return {i.r - j.r, i.v - j.v, i.w + j.w};
+  constexpr std::size_t kHigh = offsetof(MotionState, vy);
+  constexpr std::int64_t kSign = std::numeric_limits<std::int64_t>::min();
+  const simd::Mask flip_v{kSign, kSign, 0, 0};
+  Lanes low[kLanes], high[kLanes];  // rows: r_i − r_j and vx_i − vx_j; the second row as above
+  double wz[kLanes];
+  for (int k = 0; k < kLanes; ++k) {
+    const MotionState& i = m[owner[k]];
+    const MotionState& j = m[partner[k]];
+    const auto j_high = reinterpret_cast<simd::Mask>(record_lanes(j, kHigh));
+    low[k] = record_lanes(i, 0) - record_lanes(j, 0);
+    high[k] = record_lanes(i, kHigh) + reinterpret_cast<Lanes>(j_high ^ flip_v);
+    wz[k] = i.wz + j.wz;
+  }
+  Lanes c0[kLanes], c1[kLanes];
+  simd::transpose(low, c0);
+  simd::transpose(high, c1);
+  return {{c0[0], c0[1], c0[2]},
+          {c0[3], c1[0], c1[1]},
+          {c1[2], c1[3], Lanes{wz[0], wz[1], wz[2], wz[3]}}};
 }
 
 [[gnu::always_inline]] inline Vec3T<WideLanes> join3(Vec3T<Lanes> low, Vec3T<Lanes> high) {
