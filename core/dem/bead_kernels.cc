@@ -23,7 +23,8 @@ namespace {
 // Beads go kLanes at a time, one block, not several in lockstep as the pairs do: two blocks won
 // 2.5 % with AVX-512's 32 vector registers (44.1 → 43.0 ns per particle-step on the standard bed)
 // and cost half as much again with AVX2's 16, where they spill (214 ns against 139 on Zen 1;
-// bench/RESULTS.md).
+// bench/RESULTS.md). kick_and_drift takes two blocks a turn, but only their plate contacts side by
+// side, each block's kick and drift after, which spills nothing that shows on either.
 
 // One bead (T = double) or kLanes consecutive beads (T = Lanes), with the same operations each
 // way. The blocks are always inlined: each instruction-set clone of a kernel must get its own
@@ -364,6 +365,21 @@ struct KickCursor {
   std::size_t wall = 0, watched = 0;
 };
 
+// The rest of a block's kick once its plate contact is known: its walls, its pairs' loads and the
+// kick.
+template <typename T>
+[[gnu::always_inline]] inline StepLoad<T> kick_with(const KickInput& in, const KickExtras& extras,
+                                                    const Watch& watch, const BeadArrays& a,
+                                                    std::size_t i, const MotionT<T>& m,
+                                                    OwnLoad<T> own, KickCursor& at) {
+  const double* const v[3] = {a.vx, a.vy, a.vz};
+  const double* const w[3] = {a.wx, a.wy, a.wz};
+  add_walls(extras, i, at.wall, own);
+  const StepLoad<T> end = kick_block<T>(in, v, w, i, own);
+  report_watched(end, m.r.z, i, watch, at.watched);
+  return end;
+}
+
 // One block of a kick: the motion record, the bead's own contacts, the pairs' loads and the kick.
 template <typename T>
 [[gnu::always_inline]] inline StepLoad<T> kick_at(const ContactConstants& c, double dt,
@@ -372,22 +388,17 @@ template <typename T>
                                                   const Watch& watch, std::size_t i,
                                                   const MotionT<T>& m, DriftAccumulator<T>& acc,
                                                   KickCursor& at) {
-  const double* const v[3] = {a.vx, a.vy, a.vz};
-  const double* const w[3] = {a.wx, a.wy, a.wz};
-  OwnLoad<T> own = plate_block(c, dt, dom, a, i, m, acc);
-  add_walls(extras, i, at.wall, own);
-  const StepLoad<T> end = kick_block<T>(in, v, w, i, own);
-  report_watched(end, m.r.z, i, watch, at.watched);
-  return end;
+  return kick_with(in, extras, watch, a, i, m, plate_block(c, dt, dom, a, i, m, acc), at);
 }
 
-// How far ahead kick_and_drift asks for its streams: every eighth bead, one cache line of each of
-// its 11 arrays of doubles and the 9 lines of eight motion records it reads and writes, 32 beads
-// ahead. The paper bed's hot state streams from memory in a dozen arrays at once, more than the
-// hardware's prefetchers follow. Measured with the 20 arrays the kernel streamed before the plate
-// contact moved into the kick (1.2 × 10⁵ beads, one thread, `--scale=0.3`, six pairs run in turn on
-// the Zen 5 machine): 52.5–68.6 ns per particle-step without, 46.8–55.0 with (every pair faster; 8,
-// 16, 24, 48, 64, 96 and 128 beads ahead gave less, or a slowdown at 128).
+// How far ahead kick_and_drift asks for its streams: every eighth bead (every turn of its loop,
+// wherever a thread's range starts), one cache line of each of its 11 arrays of doubles and the 9
+// lines of eight motion records it reads and writes, 32 beads ahead. The paper bed's hot state
+// streams from memory in a dozen arrays at once, more than the hardware's prefetchers follow.
+// Measured with the 20 arrays the kernel streamed before the plate contact moved into the kick
+// (1.2 × 10⁵ beads, one thread, `--scale=0.3`, six pairs run in turn on the Zen 5 machine):
+// 52.5–68.6 ns per particle-step without, 46.8–55.0 with (every pair faster; 8, 16, 24, 48, 64, 96
+// and 128 beads ahead gave less, or a slowdown at 128).
 constexpr std::size_t kPrefetchAhead = 32;
 
 [[gnu::always_inline]] inline void prefetch_streams(const BeadArrays& b, std::size_t j) {
@@ -471,8 +482,23 @@ DriftOutcome kick_and_drift(const ContactConstants& constants, double dt, const 
   std::optional<std::size_t> first_outside;
   KickCursor at;
   std::size_t i = first;
+  // Two blocks a turn, both plate contacts first: each is a chain of dependent arithmetic ending in
+  // a square root and a division, and two independent chains overlap where one left the core
+  // waiting (bench/RESULTS.md, "Two plate contacts at once"). The same operations in the same
+  // order for every bead as one block a turn.
+  for (; i + 2 * kLanes <= last; i += 2 * kLanes) {
+    if (i + kPrefetchAhead < last) prefetch_streams(beads, i + kPrefetchAhead);
+    const MotionT<Lanes> m[2] = {load_motion<Lanes>(beads.motion, i),
+                                 load_motion<Lanes>(beads.motion, i + kLanes)};
+    const OwnLoad<Lanes> own[2] = {plate_block(c, dt, domain, beads, i, m[0], lanes),
+                                   plate_block(c, dt, domain, beads, i + kLanes, m[1], lanes)};
+    for (std::size_t b = 0; b < 2; ++b) {
+      const std::size_t j = i + b * kLanes;
+      const StepLoad<Lanes> end = kick_with(in, extras, watch, beads, j, m[b], own[b], at);
+      drift_block(dt, domain, beads, j, m[b].r, end, lanes, crossings, first_outside);
+    }
+  }
   for (; i + kLanes <= last; i += kLanes) {
-    if ((i & 7) == 0 && i + kPrefetchAhead < last) prefetch_streams(beads, i + kPrefetchAhead);
     const MotionT<Lanes> m = load_motion<Lanes>(beads.motion, i);
     const StepLoad<Lanes> end = kick_at(c, dt, domain, beads, in, extras, watch, i, m, lanes, at);
     drift_block(dt, domain, beads, i, m.r, end, lanes, crossings, first_outside);
