@@ -484,8 +484,8 @@ DriftOutcome kick_and_drift(const ContactConstants& constants, double dt, const 
   std::size_t i = first;
   // Two blocks a turn, both plate contacts first: each is a chain of dependent arithmetic ending in
   // a square root and a division, and two independent chains overlap where one left the core
-  // waiting (bench/RESULTS.md, "Two plate contacts at once"). The same operations in the same
-  // order for every bead as one block a turn.
+  // waiting (bench/RESULTS.md, "Fewer shuffles"). The same operations in the same order for every
+  // bead as one block a turn.
   for (; i + 2 * kLanes <= last; i += 2 * kLanes) {
     if (i + kPrefetchAhead < last) prefetch_streams(beads, i + kPrefetchAhead);
     const MotionT<Lanes> m[2] = {load_motion<Lanes>(beads.motion, i),

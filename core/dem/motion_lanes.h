@@ -1,6 +1,6 @@
-// Four motion records (force_kernels.h) as lanes (simd.h), for the kernels that read a bead's
-// position and predicted velocities: the pair kernel for any four beads, the bead kernels for four
-// consecutive ones.
+// Motion records (force_kernels.h) as rows of four doubles, and four of them as lanes (simd.h),
+// for the kernels that read a bead's position and predicted velocities: the pair kernel combines
+// two records' rows before it transposes them, the bead kernels take four consecutive records.
 #pragma once
 
 #include <cstddef>

@@ -91,9 +91,9 @@ struct RelativeMotion {
 // rows a record, as motion_lanes.h reads them) and only the four rows of differences transposed,
 // not the eight rows of records: half the shuffles, which bound this kernel more than its
 // arithmetic (eight lanes 19.0 → 17.0 ns per bead on the standard bed's pairs, four lanes under
-// AVX2 28.4 → 26.0; bench/RESULTS.md, "Differences before the transpose"). The same values lane
-// by lane: the second row is (vy, vz, wx, wy), differences then sums, and x − y is x + (−y) to
-// the bit, so one addition with the partner's first two signs flipped gives both.
+// AVX2 28.4 → 26.0; bench/RESULTS.md, "Fewer shuffles"). The same values lane by lane: the
+// second row is (vy, vz, wx, wy), differences then sums, and x − y is x + (−y) to the bit, so one
+// addition with the partner's first two signs flipped gives both.
 [[gnu::always_inline]] inline RelativeMotion<Lanes> relative_four(const MotionState* m,
                                                                   const std::uint32_t* owner,
                                                                   const std::uint32_t* partner) {

@@ -575,9 +575,9 @@ void Simulation::Impl::keep_last_list() {
 }
 
 // The spring that new beads i < j had in the old list, from its owner's side there (the lower old
-// index), turned to i's: zero where they were no pair or their spring was zero. Each thread looks
-// up its own beads' pairs, where a serial pass once sorted the old springs by new owner (some
-// 1 % of a flowing paper bed's step, bench/RESULTS.md).
+// index), turned to i's: zero where they were not a pair or their spring was zero. Each thread
+// looks up its own beads' pairs, where a serial pass once sorted the old springs by new owner
+// (some 1 % of a flowing paper bed's step, bench/RESULTS.md).
 std::array<double, 3> Simulation::Impl::last_spring_of(std::uint32_t i, std::uint32_t j) const {
   const std::uint32_t a = order[i], b = order[j];
   const std::uint32_t owner = std::min(a, b), partner = std::max(a, b);

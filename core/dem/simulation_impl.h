@@ -182,8 +182,8 @@ struct Simulation::Impl {
   void watch_crossings(int tid);
   void complete_crossings(int tid);
   void rebuild(int tid);
-  void rebuild_sort();            // serial: remove/reinject, cell sort, old → new map
-  void keep_last_list();          // serial: the old list set aside, in O(1)
+  void rebuild_sort();    // serial: remove/reinject, cell sort, old → new map
+  void keep_last_list();  // serial: the old list set aside, in O(1)
   std::array<double, 3> last_spring_of(std::uint32_t i, std::uint32_t j) const;
   void rebuild_permute(int tid);  // the beads into the new order
   template <typename Visit>
