@@ -44,13 +44,12 @@ struct PairArrays {
 
 // Each bead's pairs, `width` entries per bead: 2s for a pair it owns whose load is in slot s,
 // 2s + 1 for one it is the partner of, padded with the zero slot. Fixed-width rows keep the loop
-// that sums them free of data-dependent exits.
+// that sums them free of data-dependent exits. A row's order is the order of its bead's sum: the
+// owned pairs in pair order, then the partnered ones in pair order (the engine lays the rows
+// out, Simulation::Impl::fill_incidences).
 struct IncidenceTable {
   std::vector<std::uint32_t> entry;
   std::size_t width = 0;
-  // slot: where each pair's load is in PairArrays::load; zero_slot: a record that stays zero.
-  void build(const PairArrays& pairs, std::size_t beads, const std::vector<std::uint32_t>& slot,
-             std::uint32_t zero_slot);
   std::size_t bytes() const { return entry.capacity() * sizeof(std::uint32_t); }
 };
 

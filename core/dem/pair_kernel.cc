@@ -29,26 +29,6 @@ std::size_t PairArrays::bytes() const {
          3 * spring[0].capacity() * sizeof(double) + load.capacity() * sizeof(PairLoad);
 }
 
-void IncidenceTable::build(const PairArrays& pairs, std::size_t beads,
-                           const std::vector<std::uint32_t>& slot, std::uint32_t zero_slot) {
-  const std::size_t np = pairs.size();
-  std::vector<std::uint32_t> count(beads, 0);
-  for (std::size_t p = 0; p < np; ++p) ++count[pairs.owner[p]], ++count[pairs.partner[p]];
-  width = 0;
-  for (const std::uint32_t k : count) width = std::max<std::size_t>(width, k);
-  entry.assign(beads * width, 2 * zero_slot);
-  std::fill(count.begin(), count.end(), 0);
-  // Owned pairs first (they come in pair order, by owner), then the partnered ones in pair order.
-  for (std::size_t p = 0; p < np; ++p) {
-    const std::uint32_t i = pairs.owner[p];
-    entry[i * width + count[i]++] = 2 * slot[p];
-  }
-  for (std::size_t p = 0; p < np; ++p) {
-    const std::uint32_t j = pairs.partner[p];
-    entry[j * width + count[j]++] = 2 * slot[p] + 1;
-  }
-}
-
 namespace {
 
 // A block is kLanes pairs (simd::Lanes) or, where the CPU has AVX-512, eight (simd::WideLanes);

@@ -223,65 +223,137 @@ KickExtras Simulation::Impl::kick_extras(std::size_t first, std::size_t last) co
 
 // After a new list: each thread's head and tail, the slot of every pair's load, the incidence table
 // that reads them, and the beads near a wall. A thread's ring holds as many loads as are written,
-// in its sweep, between a load and the last time a bead reads it: the bead's chunk.
-void Simulation::Impl::lay_out_pair_loads() {
-  const auto nt = static_cast<std::size_t>(team.size());
-  head_end.assign(nt, 0);
-  tail_begin.assign(nt, 0);
-  for (std::size_t t = 0; t < nt; ++t) {
-    const int ti = static_cast<int>(t);
-    const std::size_t e = end(ti);
-    std::size_t h = begin(ti);
-    for (std::size_t p = 0; p < pair_offset[begin(ti)]; ++p) {
-      h = std::max<std::size_t>(h, pairs.partner[p] + 1);
-    }
-    head_end[t] = std::min(h, e);
-    // Pairs come by owner: the first to reach past the range has the tail's first bead.
-    tail_begin[t] = e;
-    for (std::size_t p = pair_offset[head_end[t]]; p < pair_offset[e]; ++p) {
-      if (pairs.partner[p] >= e) {
-        tail_begin[t] = pairs.owner[p];
-        break;
-      }
+// in its sweep, between a load and the last time a bead reads it: the bead's chunk. Every thread
+// lays out its own beads and pairs, between three barriers (done by thread 0 alone while the
+// others waited, it was some 1.6 % of a flowing paper bed's step on two threads: bench/RESULTS.md).
+void Simulation::Impl::lay_out_pair_loads(int tid) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  const std::size_t b = begin(tid), e = end(tid);
+  ts.reach = b, ts.span = 0;
+  for (std::size_t i = b; i < e; ++i) {
+    for (std::size_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
+      ts.reach = std::max<std::size_t>(ts.reach, pairs.partner[p] + 1);
+      ts.span = std::max<std::size_t>(ts.span, pairs.partner[p] - i);
     }
   }
-  pair_slot.resize(pairs.size());
-  ring_begin.assign(nt, 0);
-  ring_end.assign(nt, 0);
-  std::size_t next = 0;
-  for (std::size_t t = 0; t < nt; ++t) {
-    const std::size_t b = begin(static_cast<int>(t)), h = head_end[t], tail = tail_begin[t],
-                      e = end(static_cast<int>(t));
-    for (const auto [from, to] : {std::array{b, h}, std::array{tail, e}}) {
-      for (std::size_t p = pair_offset[from]; p < pair_offset[to]; ++p) {
-        pair_slot[p] = static_cast<std::uint32_t>(next++);
-      }
-    }
-    // The ring's pairs reach no bead past the range: those are the tail's.
-    const std::size_t first = pair_offset[h], last = pair_offset[tail];
-    const auto written_by_then = [&](std::size_t bead) {
-      const std::size_t chunk_end = std::min(h + ((bead - h) / kSweepChunk + 1) * kSweepChunk, e);
-      return static_cast<std::size_t>(pair_offset[std::min(chunk_end, tail)]);
-    };
-    std::size_t size = 0;
-    for (std::size_t p = first; p < last; ++p) {
-      size = std::max(
-          {size, written_by_then(pairs.owner[p]) - p, written_by_then(pairs.partner[p]) - p});
-    }
-    for (std::size_t p = first; p < last; ++p) {
-      pair_slot[p] = static_cast<std::uint32_t>(next + (p - first) % size);
-    }
-    ring_begin[t] = next;
-    next += size;
-    ring_end[t] = next;
+  ts.near_wall.clear();
+  for (std::size_t i = b; i < e; ++i) {
+    if (wall_seg[i * kWallSlots] >= 0) ts.near_wall.push_back(static_cast<std::uint32_t>(i));
   }
-  pairs.load.assign(next + 1, PairLoad{});  // the last one stays zero
-  near_wall.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (wall_seg[i * kWallSlots] >= 0) near_wall.push_back(static_cast<std::uint32_t>(i));
+  team.barrier([&] {
+    const auto nt = static_cast<std::size_t>(team.size());
+    head_end.resize(nt), tail_begin.resize(nt), ring_begin.resize(nt), ring_end.resize(nt);
+    pair_slot.resize(pairs.size());
+    counts.resize(n);
+  });
+  lay_out_share(tid);
+  team.barrier([&] {  // every thread's slots and walls placed after the earlier threads'
+    std::size_t next = 0, walls_near = 0;
+    incidences.width = 0;
+    for (std::size_t t = 0; t < scratch.size(); ++t) {
+      ThreadScratch& s = scratch[t];
+      s.first_slot = next;
+      ring_begin[t] = next + s.fixed_slots;
+      ring_end[t] = next = ring_begin[t] + s.ring_slots;
+      s.near_wall_at = walls_near;
+      walls_near += s.near_wall.size();
+      incidences.width = std::max(incidences.width, s.widest);
+    }
+    pairs.load.assign(next + 1, PairLoad{});  // the last one stays zero
+    near_wall.resize(walls_near);
+    wall_load.assign(walls_near, WallLoad{});
+    incidences.entry.resize(n * incidences.width);
+  });
+  assign_slots(tid);
+  team.barrier();  // a bead's partnered pairs may be an earlier thread's
+  fill_incidences(tid);
+}
+
+// This thread's head (up to the last bead an earlier thread's pair reaches) and tail, its ring's
+// size, and its beads' pairs: the partnered ones found and counted with the owned ones.
+void Simulation::Impl::lay_out_share(int tid) {
+  const auto t = static_cast<std::size_t>(tid);
+  ThreadScratch& ts = scratch[t];
+  const std::size_t b = begin(tid), e = end(tid);
+  // From: the first bead whose pairs may reach this range, no further back than the longest reach
+  // of an earlier thread's pair (some 700 beads in the paper bed, a row of cells).
+  std::size_t h = b, span = 0;
+  for (std::size_t earlier = 0; earlier < t; ++earlier) {
+    h = std::max(h, scratch[earlier].reach);
+    span = std::max(span, scratch[earlier].span);
   }
-  wall_load.assign(near_wall.size(), WallLoad{});
-  incidences.build(pairs, n, pair_slot, static_cast<std::uint32_t>(next));
+  const std::size_t from = b - std::min(b, span);
+  h = head_end[t] = std::min(h, e);
+  // Pairs come by owner: the first to reach past the range has the tail's first bead.
+  std::size_t tail = e;
+  for (std::size_t p = pair_offset[h]; p < pair_offset[e]; ++p) {
+    if (pairs.partner[p] >= e) {
+      tail = pairs.owner[p];
+      break;
+    }
+  }
+  tail_begin[t] = tail;
+  // The ring's pairs reach no bead past the range: those are the tail's.
+  const auto written_by_then = [&](std::size_t bead) {
+    const std::size_t chunk_end = std::min(h + ((bead - h) / kSweepChunk + 1) * kSweepChunk, e);
+    return static_cast<std::size_t>(pair_offset[std::min(chunk_end, tail)]);
+  };
+  std::size_t size = 0;
+  for (std::size_t p = pair_offset[h]; p < pair_offset[tail]; ++p) {
+    size = std::max(
+        {size, written_by_then(pairs.owner[p]) - p, written_by_then(pairs.partner[p]) - p});
+  }
+  ts.ring_slots = size;
+  ts.fixed_slots = (pair_offset[h] - pair_offset[b]) + (pair_offset[e] - pair_offset[tail]);
+  for (std::size_t i = b; i < e; ++i) counts[i] = pair_offset[i + 1] - pair_offset[i];
+  ts.partnered.clear();
+  for (std::size_t p = pair_offset[from]; p < pair_offset[e]; ++p) {
+    const std::uint32_t j = pairs.partner[p];
+    if (j >= b && j < e) ts.partnered.push_back(static_cast<std::uint32_t>(p)), ++counts[j];
+  }
+  ts.widest = 0;
+  for (std::size_t i = b; i < e; ++i) ts.widest = std::max<std::size_t>(ts.widest, counts[i]);
+}
+
+// The slots of this thread's pairs: its head's and its tail's in turn, then its ring's, reused
+// round; and its beads near a wall into near_wall.
+void Simulation::Impl::assign_slots(int tid) {
+  const auto t = static_cast<std::size_t>(tid);
+  ThreadScratch& ts = scratch[t];
+  const std::size_t b = begin(tid), h = head_end[t], tail = tail_begin[t], e = end(tid);
+  std::size_t next = ts.first_slot;
+  for (const auto [from, to] : {std::array{b, h}, std::array{tail, e}}) {
+    for (std::size_t p = pair_offset[from]; p < pair_offset[to]; ++p) {
+      pair_slot[p] = static_cast<std::uint32_t>(next++);
+    }
+  }
+  const std::size_t first = pair_offset[h], last = pair_offset[tail];
+  for (std::size_t p = first; p < last; ++p) {
+    pair_slot[p] = static_cast<std::uint32_t>(ring_begin[t] + (p - first) % ts.ring_slots);
+  }
+  std::copy(ts.near_wall.begin(), ts.near_wall.end(), near_wall.begin() + ts.near_wall_at);
+}
+
+// This thread's rows of the incidence table (force_kernels.h): a bead's owned pairs first, in pair
+// order, then the ones it is the partner of, in pair order, then the zero slot.
+void Simulation::Impl::fill_incidences(int tid) {
+  const ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  const std::size_t b = begin(tid), e = end(tid), width = incidences.width;
+  std::uint32_t* entry = incidences.entry.data();
+  for (std::size_t i = b; i < e; ++i) {
+    counts[i] = 0;
+    for (std::size_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
+      entry[i * width + counts[i]++] = 2 * pair_slot[p];
+    }
+  }
+  for (const std::uint32_t p : ts.partnered) {
+    const std::uint32_t j = pairs.partner[p];
+    entry[j * width + counts[j]++] = 2 * pair_slot[p] + 1;
+  }
+  const auto zero = static_cast<std::uint32_t>(2 * (pairs.load.size() - 1));
+  for (std::size_t i = b; i < e; ++i) {
+    std::fill(entry + i * width + counts[i], entry + (i + 1) * width, zero);
+  }
 }
 
 // What the first half of a step found: the flags every thread reads after the barrier, and the
@@ -477,8 +549,8 @@ void Simulation::Impl::rebuild(int tid) {
   team.barrier();
   rebuild_fill(tid);
   team.barrier();
+  lay_out_pair_loads(tid);
   if (tid == 0) {
-    lay_out_pair_loads();
     rebuild_needed = false;
     walls_changed = false;
     ++rebuilds;

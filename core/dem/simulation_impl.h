@@ -55,6 +55,14 @@ struct alignas(64) ThreadScratch {
   bool pending_seen = false;
   std::uint64_t sweeps = 0;      // every thread sweeps as often as the others
   std::uint64_t busy_ticks = 0;  // in its sweeps since the last rebuild, waits left out
+  // Its share of Impl::lay_out_pair_loads: one past the last bead its pairs reach, and the most
+  // beads from an owner to its partner there; its slots for its head's and tail's pairs and for
+  // its ring, and where they start; its beads near a wall and where they go in near_wall; the
+  // pairs, in pair order, whose partner is one of its beads; and the most pairs a bead of its has.
+  std::size_t reach = 0, span = 0;
+  std::size_t fixed_slots = 0, ring_slots = 0, first_slot = 0;
+  std::vector<std::uint32_t> near_wall, partnered;
+  std::size_t near_wall_at = 0, widest = 0;
 };
 
 }  // namespace detail
@@ -169,7 +177,11 @@ struct Simulation::Impl {
   double wall_forces(detail::ThreadScratch& ts, std::size_t first, std::size_t last);
   std::array<std::size_t, 2> near_wall_span(std::size_t first, std::size_t last) const;
   KickExtras kick_extras(std::size_t first, std::size_t last) const;
-  void lay_out_pair_loads();  // after a new list: heads, rings, incidence table, near_wall
+  // After a new list, on every thread: heads, rings, incidence table, near_wall.
+  void lay_out_pair_loads(int tid);
+  void lay_out_share(int tid);
+  void assign_slots(int tid);
+  void fill_incidences(int tid);
   // What every thread decides the next step by, from every thread's last sweep: reduced by the last
   // thread to reach the step's barrier, since a thread may write its next sweep's before the
   // others have read these.

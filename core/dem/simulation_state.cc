@@ -112,7 +112,12 @@ void Simulation::restore_state(StateReader& in) {
   for (std::size_t i = 0; consistent && i < n; ++i) {
     consistent = s.pair_offset[i] <= s.pair_offset[i + 1];
   }
-  for (std::size_t p = 0; consistent && p < np; ++p) consistent = partner[p] < n;
+  // A half list: each pair's partner comes after its owner (lay_out_pair_loads relies on it).
+  for (std::size_t i = 0; consistent && i < n; ++i) {
+    for (std::size_t p = s.pair_offset[i]; consistent && p < s.pair_offset[i + 1]; ++p) {
+      consistent = partner[p] > i && partner[p] < n;
+    }
+  }
   s.walls = build_walls(s.config.silo, s.open, s.walls_top);
   for (std::size_t k = 0; consistent && k < s.wall_seg.size(); ++k) {
     consistent = s.wall_seg[k] < static_cast<int>(s.walls.size());
@@ -130,7 +135,7 @@ void Simulation::restore_state(StateReader& in) {
   for (std::size_t i = 0; i < n; ++i) {
     s.motion[i].x = position[0][i], s.motion[i].y = position[1][i], s.motion[i].z = position[2][i];
   }
-  s.lay_out_pair_loads();
+  s.team.run([&s](int tid) { s.lay_out_pair_loads(tid); });
   s.wall_overflow = false;
   s.pending.clear();
 }
