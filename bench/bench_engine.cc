@@ -8,7 +8,8 @@
 //   case=paper-point threads=2 wall_s=... settle_s=... discharge_s=... steps=... settle_steps=...
 // --cases=paper-flowing (not in the default set either) times 0.02 s of that point's discharge
 // once the flow is established, from a state it makes once (some 11 minutes on 2 threads) and
-// keeps in --settled-cache.
+// keeps in --settled-cache. --skin=D (the neighbour-list skin in bead diameters) holds for every
+// case; with it, paper-flowing makes and keeps a state of its own.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -154,8 +155,9 @@ class PhaseClock : public protocol::DischargeObserver {
 // One point as `siloflow run` makes it with its defaults (W = 40 cm, R = 1 cm, 1.2 x 10^5 beads,
 // settled until at rest or 1 s, then 5 + 64 blocks of 80 beads); `scale` shortens the settling's
 // time limit and the skipped and measured blocks, for a quick look.
-void run_paper_point(const std::vector<int>& thread_counts, double scale) {
+void run_paper_point(const std::vector<int>& thread_counts, double scale, double skin_over_d) {
   protocol::DischargeSpec spec;  // the defaults are the paper's system
+  if (skin_over_d > 0.0) spec.simulation.numerics.skin_over_d = skin_over_d;
   spec.settle.max_time_s *= scale;
   spec.flow.blocks = std::max(1, static_cast<int>(std::lround(spec.flow.blocks * scale)));
   spec.flow.skip_blocks = static_cast<int>(std::lround(spec.flow.skip_blocks * scale));
@@ -205,10 +207,16 @@ class FlowingWindow : public protocol::DischargeObserver {
 };
 
 void run_paper_flowing(const std::vector<int>& thread_counts, double scale,
-                       const std::string& cache) {
+                       const std::string& cache, double skin_over_d) {
   constexpr double kFlowingAt_s = 0.15, kWindow_s = 0.02;
-  const protocol::DischargeSpec spec;
-  const std::string path = cache.empty() ? "" : cache + "/paper-flowing-0.15s.state";
+  protocol::DischargeSpec spec;
+  // The skin is part of a checkpoint's signature: another skin makes and keeps its own state.
+  std::string name = "paper-flowing-0.15s";
+  if (skin_over_d > 0.0) {
+    spec.simulation.numerics.skin_over_d = skin_over_d;
+    name += "-skin" + std::to_string(skin_over_d);
+  }
+  const std::string path = cache.empty() ? "" : cache + "/" + name + ".state";
   std::string state;
   if (std::ifstream in(path, std::ios::binary); !path.empty() && in) {
     state.assign(std::istreambuf_iterator<char>(in), {});
@@ -272,11 +280,11 @@ int main(int argc, char** argv) {
   for (const auto& t : split(threads)) thread_counts.push_back(std::atoi(t.c_str()));
   for (const auto& name : split(cases)) {
     if (name == "paper-point") {
-      run_paper_point(thread_counts, scale);
+      run_paper_point(thread_counts, scale, skin);
       continue;
     }
     if (name == "paper-flowing") {
-      run_paper_flowing(thread_counts, scale, cache);
+      run_paper_flowing(thread_counts, scale, cache, skin);
       continue;
     }
     bool found = false;
