@@ -224,8 +224,8 @@ KickExtras Simulation::Impl::kick_extras(std::size_t first, std::size_t last) co
 // After a new list: each thread's head and tail, the slot of every pair's load, the incidence table
 // that reads them, and the beads near a wall. A thread's ring holds as many loads as are written,
 // in its sweep, between a load and the last time a bead reads it: the bead's chunk. Every thread
-// lays out its own beads and pairs, between three barriers (done by thread 0 alone while the
-// others waited, it was some 1.6 % of a flowing paper bed's step on two threads: bench/RESULTS.md).
+// lays out its own beads and pairs, between three barriers (done by thread 0 alone, it took 2 % of
+// its time in a flowing paper bed on two threads, as long a wait for the other: bench/RESULTS.md).
 void Simulation::Impl::lay_out_pair_loads(int tid) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   const std::size_t b = begin(tid), e = end(tid);

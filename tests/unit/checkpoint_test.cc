@@ -81,5 +81,33 @@ TEST(Checkpoint, TheEngineRefusesAStateOfAnotherConfigurationOrATruncatedOne) {
   }
 }
 
+// A list whose pair has its partner before its owner is not a half list: every thread's layout of
+// the pair loads relies on partners coming after owners, so such a state is refused, not run.
+TEST(Checkpoint, TheEngineRefusesAStateWhoseListIsNotAHalfList) {
+  const auto config = hopper();
+  dem::Simulation sim(config, dem::hexagonal_fill(config, fill(200)), 1);
+  sim.advance(100);
+  (void)sim.take_crossings();  // the state then ends with an empty list of crossings
+  const std::size_t pairs = sim.neighbour_pairs();
+  ASSERT_GT(pairs, 0u);
+  dem::StateWriter saved;
+  sim.save_state(saved);
+  // The state ends with the partners (a count, then 4 bytes each), the three springs (a count,
+  // then 8 bytes each) and the crossings' count.
+  std::string bytes = saved.bytes();
+  const std::size_t first_partner = bytes.size() - 8 - 3 * (8 + 8 * pairs) - 4 * pairs;
+  const std::uint32_t before_its_owner = 0;  // the first pair's owner is bead 0 or later
+  std::memcpy(&bytes[first_partner], &before_its_owner, sizeof before_its_owner);
+
+  dem::Simulation other(config, dem::hexagonal_fill(config, fill(200)), 2);
+  dem::StateReader in(bytes);
+  try {
+    other.restore_state(in);
+    FAIL() << "a list that is not a half list must be refused";
+  } catch (const dem::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("do not fit together"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace siloflow
