@@ -956,6 +956,7 @@ std::size_t Simulation::memory_bytes() const {
   add(s.last_pair_offset), add(s.last_partner);
   for (const auto& a : s.last_spring) add(a);
   add(s.tmp_d1), add(s.tmp_d9);
+  for (const auto& ts : s.scratch) add(ts.near_wall), add(ts.partnered);
   return bytes;
 }
 
