@@ -29,6 +29,17 @@ bool same_beads(const std::vector<dem::BeadState>& a, const std::vector<dem::Bea
          std::memcmp(a.data(), b.data(), a.size() * sizeof(dem::BeadState)) == 0;
 }
 
+// Restoring `bytes` into `sim` must fail with a CheckpointError that says `why`.
+void expect_refused(dem::Simulation& sim, const std::string& bytes, const std::string& why) {
+  dem::StateReader in(bytes);
+  try {
+    sim.restore_state(in);
+    FAIL() << "the state must be refused: " << why;
+  } catch (const dem::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+  }
+}
+
 TEST(Checkpoint, TheEngineResumesTheSameTrajectoryWithAnotherThreadCount) {
   const auto config = hopper();
   const auto beads = dem::hexagonal_fill(config, fill(600));
@@ -72,13 +83,7 @@ TEST(Checkpoint, TheEngineRefusesAStateOfAnotherConfigurationOrATruncatedOne) {
 
   const std::string cut = saved.bytes().substr(0, saved.bytes().size() / 2);
   dem::Simulation same(config, dem::hexagonal_fill(config, fill(200)), 1);
-  dem::StateReader truncated(cut);
-  try {
-    same.restore_state(truncated);
-    FAIL() << "a truncated state must be refused";
-  } catch (const dem::CheckpointError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot be read"), std::string::npos) << e.what();
-  }
+  expect_refused(same, cut, "cannot be read");
 }
 
 // A list whose pair has its partner before its owner is not a half list: every thread's layout of
@@ -100,13 +105,7 @@ TEST(Checkpoint, TheEngineRefusesAStateWhoseListIsNotAHalfList) {
   std::memcpy(&bytes[first_partner], &before_its_owner, sizeof before_its_owner);
 
   dem::Simulation other(config, dem::hexagonal_fill(config, fill(200)), 2);
-  dem::StateReader in(bytes);
-  try {
-    other.restore_state(in);
-    FAIL() << "a list that is not a half list must be refused";
-  } catch (const dem::CheckpointError& e) {
-    EXPECT_NE(std::string(e.what()).find("do not fit together"), std::string::npos) << e.what();
-  }
+  expect_refused(other, bytes, "do not fit together");
 }
 
 }  // namespace
