@@ -210,12 +210,10 @@ void run_paper_flowing(const std::vector<int>& thread_counts, double scale,
                        const std::string& cache, double skin_over_d) {
   constexpr double kFlowingAt_s = 0.15, kWindow_s = 0.02;
   protocol::DischargeSpec spec;
-  // The skin is part of a checkpoint's signature: another skin makes and keeps its own state.
-  std::string name = "paper-flowing-0.15s";
-  if (skin_over_d > 0.0) {
-    spec.simulation.numerics.skin_over_d = skin_over_d;
-    name += "-skin" + std::to_string(skin_over_d);
-  }
+  // The skin is part of a checkpoint's signature: each skin makes and keeps its own state.
+  if (skin_over_d > 0.0) spec.simulation.numerics.skin_over_d = skin_over_d;
+  const std::string name =
+      "paper-flowing-0.15s-skin" + std::to_string(spec.simulation.numerics.skin_over_d);
   const std::string path = cache.empty() ? "" : cache + "/" + name + ".state";
   std::string state;
   if (std::ifstream in(path, std::ios::binary); !path.empty() && in) {

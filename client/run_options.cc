@@ -110,7 +110,7 @@ void RunOptions::add_to(CLI::App& c) {
       ->group("Snapshots");
   c.add_option("--dt", dt, in_range("Time step (default t_c/50)", "time_step_s"))
       ->group("Numerics");
-  c.add_option("--skin", skin, in_range("Neighbour-list skin (default 0.15d)", "skin_over_d"))
+  c.add_option("--skin", skin, in_range("Neighbour-list skin (default 0.35d)", "skin_over_d"))
       ->group("Numerics");
   c.add_option("--max-overlap", max_overlap,
                in_range("Overlap that counts as a failure (default 0.1d)", "max_overlap_over_d"))

@@ -12,7 +12,7 @@ namespace siloflow::dem {
 
 struct Numerics {
   double time_step_s = 0.0;            // 0 means t_c / 50
-  double skin_over_d = 0.15;           // Verlet skin of the neighbour lists
+  double skin_over_d = 0.35;           // Verlet skin of the neighbour lists (docs/model.md)
   double max_overlap_over_d = 0.1;     // an overlap beyond this is a numerical failure
   double removal_depth_over_d = 20.0;  // beads below z = −depth·d leave the silo
   bool reinject = false;               // put removed beads back on top instead
