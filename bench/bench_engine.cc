@@ -7,9 +7,9 @@
 // `siloflow run` makes it with its defaults, phase by phase:
 //   case=paper-point threads=2 wall_s=... settle_s=... discharge_s=... steps=... settle_steps=...
 // --cases=paper-flowing (not in the default set either) times 0.02 s of that point's discharge
-// once the flow is established, from a state it makes once (some 11 minutes on 2 threads) and
-// keeps in --settled-cache. --skin=D (the neighbour-list skin in bead diameters) holds for every
-// case; with it, paper-flowing makes and keeps a state of its own.
+// once the flow is established, from a state it makes once (some 7 minutes on 2 threads) and
+// keeps in --settled-cache, one for each skin. --skin=D (the neighbour-list skin in bead
+// diameters) holds for every case.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
