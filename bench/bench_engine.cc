@@ -8,8 +8,9 @@
 //   case=paper-point threads=2 wall_s=... settle_s=... discharge_s=... steps=... settle_steps=...
 // --cases=paper-flowing (not in the default set either) times 0.02 s of that point's discharge
 // once the flow is established, from a state it makes once (some 7 minutes on 2 threads) and
-// keeps in --settled-cache, one for each skin. --skin=D (the neighbour-list skin in bead
-// diameters) holds for every case.
+// keeps in --settled-cache, one for each skin. The cache's files are named by the engine version
+// too, so that a new fill or a new rounding is never timed from an older engine's beds. --skin=D
+// (the neighbour-list skin in bead diameters) holds for every case.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -84,8 +85,10 @@ void run_case(const Case& c, const std::vector<int>& thread_counts, bool probes,
   fill.bead_count = c.beads;
   fill.seed = 12345;
   std::vector<dem::BeadState> settled;
-  const std::string cached =
-      cache.empty() ? "" : cache + "/" + c.name + "-" + std::to_string(c.settle_steps) + ".beads";
+  const std::string cached = cache.empty()
+                                 ? ""
+                                 : cache + "/" + c.name + "-" + std::to_string(c.settle_steps) +
+                                       "-engine" SILOFLOW_ENGINE_VERSION ".beads";
   if (!cached.empty() && load_settled(cached, settled)) {
     std::fprintf(stderr, "# %s: %zu settled beads from %s\n", c.name.c_str(), settled.size(),
                  cached.c_str());
@@ -212,8 +215,9 @@ void run_paper_flowing(const std::vector<int>& thread_counts, double scale,
   protocol::DischargeSpec spec;
   // The skin is part of a checkpoint's signature: each skin makes and keeps its own state.
   if (skin_over_d > 0.0) spec.simulation.numerics.skin_over_d = skin_over_d;
-  const std::string name =
-      "paper-flowing-0.15s-skin" + std::to_string(spec.simulation.numerics.skin_over_d);
+  const std::string name = "paper-flowing-0.15s-skin" +
+                           std::to_string(spec.simulation.numerics.skin_over_d) +
+                           "-engine" SILOFLOW_ENGINE_VERSION;
   const std::string path = cache.empty() ? "" : cache + "/" + name + ".state";
   std::string state;
   if (std::ifstream in(path, std::ios::binary); !path.empty() && in) {

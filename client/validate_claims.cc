@@ -264,12 +264,30 @@ ClaimResult gaussian(const ValidationData& d) {
           px > 0.05 && pz > 0.05 ? Verdict::pass : Verdict::fail};
 }
 
+// Uncorrelated as an effect size: |r| < kWeakCorrelation, δv_x accounting for under 1 % of δv_z's
+// variance. Not "r = 0 within 2/√n": that takes the crossings as independent, and a run's r spreads
+// by some 0.044 between seeds at the fig6 point (docs/validation.md), over twice 1/√n, as its
+// crossings come in clusters and its packing stays lopsided one way or the other for the whole
+// run. The run's own spread, a jackknife over its flow-rate blocks, is said beside (the spread
+// between seeds, which one run cannot measure, is the larger).
+constexpr double kWeakCorrelation = 0.1;
+
 ClaimResult uncorrelated(const ValidationData& d) {
   const auto* f = fluctuations(d);
   if (!f) return {"no fluctuation statistics", Verdict::not_run};
-  const double bound = 2 / std::sqrt(static_cast<double>(f->samples()));
-  return {"r = " + number(f->correlation(), "%+.3f") + " (2/√n = " + number(bound, "%.3f") + ")",
-          std::abs(f->correlation()) < bound ? Verdict::pass : Verdict::fail};
+  const auto& run = d.study("fig6")[0];
+  const auto deviations = wire::velocity_deviations(run);
+  const int blocks = run.report().flow_rate().blocks_size();
+  if (blocks < 2 || deviations.size() < 3 * static_cast<std::size_t>(blocks)) {
+    return {"fewer than 2 blocks of crossings", Verdict::not_run};
+  }
+  const auto r = measure::correlation_over_blocks(deviations, blocks);
+  const double iid = 1 / std::sqrt(static_cast<double>(f->samples()));
+  const std::string value = "r = " + number(f->correlation(), "%+.3f") + " ± " +
+                            number(r.standard_error, "%.3f") + " (jackknife over the " +
+                            std::to_string(blocks) + " blocks; as independent crossings ± " +
+                            number(iid, "%.3f") + ")";
+  return {value, std::abs(f->correlation()) < kWeakCorrelation ? Verdict::pass : Verdict::fail};
 }
 
 ClaimResult larger_at_edges(const ValidationData& d) {
@@ -506,7 +524,9 @@ const std::vector<Claim>& validation_claims() {
       {"fig6.gaussian", "fig6", "δv_x and δv_z pass Shapiro–Wilk at p = 0.05",
        "p > 0.05 for both components, as the paper's test", gaussian},
       {"fig6.uncorrelated", "fig6", "δv_x and δv_z are uncorrelated",
-       "|r| < 2/√n (no correlation at 2σ of a null r's spread)", uncorrelated},
+       "|r| < 0.1: under 1 % of the variance shared, over twice the spread of a run's r between "
+       "seeds (some 0.044)",
+       uncorrelated},
       {"fig6.edges", "fig6", "the fluctuations are larger at the orifice's edges",
        "mean σ(δv_z) over |x/R| ≥ 0.5 above its mean inside", larger_at_edges},
       {"fig7.friction", "fig7", "μ_w lowers Q strongly",

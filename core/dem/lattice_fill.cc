@@ -10,30 +10,38 @@ namespace siloflow::dem {
 namespace {
 
 // Calls site(x, z) for every lattice site in rows 0 .. max_rows-1 that lies inside the silo with
-// room for a bead; stops when site returns false.
+// room for a bead; stops when site returns false. The lattice is its own mirror image in x = 0
+// (even rows have a site at x = 0, odd rows at ±a/2), and each row is visited from the centre
+// outwards, left and right in turn, so that a partial top row is centred too: a fill started at
+// one side wall sits differently against the two orifice edges and hopper walls, and the
+// fig6 point's flow came out lopsided for every seed (docs/model.md, "Initial packing").
 template <typename Site>
 void for_each_site(const SimulationConfig& c, double spacing_over_d, int max_rows, Site site) {
   const double d = c.material.diameter_cm;
   const double a = spacing_over_d * d;
-  const double half_w = 0.5 * c.silo.width_cm;
+  const double half_room = 0.5 * c.silo.width_cm - 0.5 * a + 1e-12;
   const double r = c.silo.orifice_radius_cm;
   const double beta = c.silo.hopper_angle_deg * std::numbers::pi / 180.0;
   const double row_dz = a * std::sqrt(3.0) / 2.0;
+  const auto inside = [&](double x, double z) {
+    if (beta <= 0.0) return true;
+    // The hopper wall from the orifice edge (±R, 0) up at angle β: a site's distance along it,
+    // `along`, and off it, `above` (positive on the silo's side). A site beside the wall, the
+    // orifice's own included (a steep wall leans over the edge's first rows: at β = 60° a site
+    // just inside |x| = R is a/4 from it), needs half a spacing; one below the wall's start is as
+    // far from the edge as from the lid, which the rows already keep.
+    const double along = (std::fabs(x) - r) * std::cos(beta) + z * std::sin(beta);
+    const double above = z * std::cos(beta) - (std::fabs(x) - r) * std::sin(beta);
+    return !(along > 0.0 && above < 0.5 * a);
+  };
   for (int row = 0; row < max_rows; ++row) {
     const double z = 0.5 * a + row * row_dz;
-    for (double x = -half_w + 0.5 * a + (row % 2 ? 0.5 * a : 0.0); x <= half_w - 0.5 * a + 1e-12;
-         x += a) {
-      if (beta > 0.0) {
-        // The hopper wall from the orifice edge (±R, 0) up at angle β: a site's distance along
-        // it, `along`, and off it, `above` (positive on the silo's side). A site beside the wall,
-        // the orifice's own included (a steep wall leans over the edge's first rows: at β = 60° a
-        // site just inside |x| = R is a/4 from it), needs half a spacing; one below the wall's
-        // start is as far from the edge as from the lid, which the rows already keep.
-        const double along = (std::fabs(x) - r) * std::cos(beta) + z * std::sin(beta);
-        const double above = z * std::cos(beta) - (std::fabs(x) - r) * std::sin(beta);
-        if (along > 0.0 && above < 0.5 * a) continue;
-      }
-      if (!site(x, z)) return;
+    const double shift = row % 2 ? 0.5 : 0.0;  // sites at x = ±(k + shift) a
+    if (shift == 0.0 && inside(0.0, z) && !site(0.0, z)) return;
+    for (int k = shift == 0.0 ? 1 : 0; (k + shift) * a <= half_room; ++k) {
+      const double x = (k + shift) * a;
+      if (inside(-x, z) && !site(-x, z)) return;
+      if (inside(x, z) && !site(x, z)) return;
     }
   }
 }

@@ -18,9 +18,9 @@ struct FillSpec {
   std::uint64_t seed = 1;
 };
 
-// Lattice sites row by row from the bottom, left to right; rows alternate with a half-spacing
-// shift. Throws std::invalid_argument if the silo cannot hold the requested beads below its side
-// walls.
+// Lattice sites row by row from the bottom, each row from the centre outwards (left, then right);
+// rows alternate with a half-spacing shift, and the lattice is mirror-symmetric in x = 0. Throws
+// std::invalid_argument if the silo cannot hold the requested beads below its side walls.
 std::vector<BeadState> hexagonal_fill(const SimulationConfig& config, const FillSpec& fill);
 
 // Sites in the first two lattice rows: the fewest beads that cover the orifice.

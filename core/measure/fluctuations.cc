@@ -2,10 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "core/measure/sample_statistics.h"
 
 namespace siloflow::measure {
+namespace {
+
+// Pearson r of δv_x and δv_z over the deviations but those in [skip_first, skip_last), in two
+// passes (means, then the centred sums); 0 where either has no spread.
+double pearson(const std::vector<VelocityDeviation>& deviations, std::size_t skip_first = 0,
+               std::size_t skip_last = 0) {
+  const auto kept = [&](std::size_t i) { return i < skip_first || i >= skip_last; };
+  double mx = 0, mz = 0, n = 0;
+  for (std::size_t i = 0; i < deviations.size(); ++i) {
+    if (!kept(i)) continue;
+    mx += deviations[i].dvx_cm_s, mz += deviations[i].dvz_cm_s, n += 1;
+  }
+  if (n == 0) return 0.0;
+  mx /= n, mz /= n;
+  double sxz = 0, sxx = 0, szz = 0;
+  for (std::size_t i = 0; i < deviations.size(); ++i) {
+    if (!kept(i)) continue;
+    const double x = deviations[i].dvx_cm_s - mx, z = deviations[i].dvz_cm_s - mz;
+    sxz += x * z, sxx += x * x, szz += z * z;
+  }
+  return sxx > 0 && szz > 0 ? sxz / std::sqrt(sxx * szz) : 0.0;
+}
+
+}  // namespace
+
 std::vector<VelocityDeviation> velocity_deviations(const std::vector<dem::ExitCrossing>& crossings,
                                                    const std::vector<double>& vx_by_bin,
                                                    const ProfileFit& fit, double radius) {
@@ -28,7 +55,8 @@ Fluctuations velocity_fluctuations(const ExitProfiles& p, const ProfileFit& fit,
   const std::size_t nb = p.x_cm.size();
   std::vector<double> dvx, dvz;
   std::vector<std::vector<double>> dvz_bins(nb);
-  for (const auto& d : velocity_deviations(p.crossings, p.vx_cm_s, fit, radius)) {
+  const auto deviations = velocity_deviations(p.crossings, p.vx_cm_s, fit, radius);
+  for (const auto& d : deviations) {
     dvz.push_back(d.dvz_cm_s);
     dvx.push_back(d.dvx_cm_s);
     dvz_bins[d.bin].push_back(d.dvz_cm_s);
@@ -42,16 +70,9 @@ Fluctuations velocity_fluctuations(const ExitProfiles& p, const ProfileFit& fit,
   const SampleStatistics x = sample_statistics(dvx), z = sample_statistics(dvz);
   f.std_dvx_cm_s = x.std;
   f.std_dvz_cm_s = z.std;
-  const double mx = x.mean, mz = z.mean;
-  double sxz = 0, sxx = 0, szz = 0;
-  for (std::size_t i = 0; i < dvz.size(); ++i) {
-    sxz += (dvx[i] - mx) * (dvz[i] - mz);
-    sxx += (dvx[i] - mx) * (dvx[i] - mx);
-    szz += (dvz[i] - mz) * (dvz[i] - mz);
-  }
-  f.correlation = sxx > 0 && szz > 0 ? sxz / std::sqrt(sxx * szz) : 0.0;
-  if (sxx > 0) f.normality_dvx = shapiro_wilk_subsampled(dvx);
-  if (szz > 0) f.normality_dvz = shapiro_wilk_subsampled(dvz);
+  f.correlation = pearson(deviations);
+  if (x.std > 0) f.normality_dvx = shapiro_wilk_subsampled(dvx);
+  if (z.std > 0) f.normality_dvz = shapiro_wilk_subsampled(dvz);
   for (std::size_t k = 0; k < nb; ++k) {
     f.x_over_r.push_back(p.x_over_r[k]);
     f.std_dvz_by_x.push_back(sample_statistics(dvz_bins[k]).std);
@@ -79,6 +100,24 @@ NormalityWithinBins normality_within_bins(const std::vector<VelocityDeviation>& 
     out.bins_normal_dvz += normal(dvz[k]) ? 1 : 0;
   }
   return out;
+}
+
+BlockCorrelation correlation_over_blocks(const std::vector<VelocityDeviation>& deviations,
+                                         int groups) {
+  const std::size_t n = deviations.size();
+  if (groups < 2 || n < 3 * static_cast<std::size_t>(groups)) {
+    throw std::invalid_argument("correlation_over_blocks: " + std::to_string(n) +
+                                " deviations in " + std::to_string(groups) +
+                                " groups, need at least 2 groups of 3");
+  }
+  const auto k = static_cast<std::size_t>(groups);
+  // Group g is [g n / k, (g + 1) n / k): sizes differ by at most one.
+  std::vector<double> left_out(k);
+  for (std::size_t g = 0; g < k; ++g) left_out[g] = pearson(deviations, g * n / k, (g + 1) * n / k);
+  const SampleStatistics s = sample_statistics(left_out);
+  // The jackknife's variance, (k − 1)/k Σ (r_g − mean)², from the sample variance Σ/(k − 1).
+  const double kd = static_cast<double>(k);
+  return {pearson(deviations), s.std * (kd - 1.0) / std::sqrt(kd), groups};
 }
 
 }  // namespace siloflow::measure

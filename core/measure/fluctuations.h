@@ -53,4 +53,18 @@ NormalityWithinBins normality_within_bins(const std::vector<VelocityDeviation>& 
                                           std::size_t bins, int min_samples = 20,
                                           double significance = 0.05);
 
+// Pearson r of δv_x and δv_z with its standard error from a delete-one-group jackknife over
+// `groups` runs of consecutive deviations (crossing order; the flow-rate blocks of the window).
+// A run's crossings come in clusters (at the fig6 point the blocks' own r spread some twice what
+// independent crossings would give), so 1/√n understates the spread of r; a group keeps a
+// block's cluster together. Throws std::invalid_argument for fewer than 2 groups or fewer than 3
+// deviations a group.
+struct BlockCorrelation {
+  double r = 0;
+  double standard_error = 0;
+  int groups = 0;
+};
+BlockCorrelation correlation_over_blocks(const std::vector<VelocityDeviation>& deviations,
+                                         int groups);
+
 }  // namespace siloflow::measure

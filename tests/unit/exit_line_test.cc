@@ -1,5 +1,6 @@
 // The exit-line measurements: occupancy of a hand-built frame, the crossing interpolation, the
-// Shapiro–Wilk test against reference values and within bins of x, and snapshots that parse back.
+// Shapiro–Wilk test against reference values and within bins of x, the correlation's spread over
+// blocks, and snapshots that parse back.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/measure/exit_line_probe.h"
 #include "core/measure/fluctuations.h"
@@ -126,6 +128,35 @@ TEST(NormalityWithinBins, GaussianBinsOfDifferentSpreadPassWhereThePooledTestFai
   // Bins with fewer than 20 crossings are not tested.
   EXPECT_EQ(normality_within_bins({gaussian.begin(), gaussian.begin() + 419}, kBins).bins_tested,
             1);
+}
+
+// The jackknife over blocks against the known spread of Pearson's r, (1 − ρ²)/√n for n
+// independent normal pairs of correlation ρ. With 64 groups the jackknife's own relative error is
+// about 1/√(2 · 63) = 9 %, so ±30 % is over 3σ (the seed is fixed: repeatable). The same pairs
+// each repeated four times in a row, as crossings that come in clusters: r is unchanged, and its
+// spread is that of the 1600 distinct pairs, twice what 6400 independent ones would give.
+TEST(CorrelationOverBlocks, GivesTheSpreadOfIndependentPairsAndOfClusteredOnes) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double rho = 0.3;
+  const auto pair = [&] {
+    const double x = normal(rng);
+    return VelocityDeviation{0, x, rho * x + std::sqrt(1 - rho * rho) * normal(rng)};
+  };
+  std::vector<VelocityDeviation> independent, clustered;
+  for (int i = 0; i < 6400; ++i) independent.push_back(pair());
+  for (int i = 0; i < 1600; ++i) clustered.insert(clustered.end(), 4, pair());
+  const auto a = correlation_over_blocks(independent, 64);
+  const double spread = (1 - rho * rho) / std::sqrt(6400.0);
+  EXPECT_EQ(a.groups, 64);
+  EXPECT_NEAR(a.r, rho, 3 * spread);
+  EXPECT_NEAR(a.standard_error / spread, 1.0, 0.3);
+  const auto b = correlation_over_blocks(clustered, 64);
+  EXPECT_NEAR(b.r, rho, 3 * 2 * spread);
+  EXPECT_NEAR(b.standard_error / (2 * spread), 1.0, 0.3);
+  EXPECT_THROW(correlation_over_blocks(independent, 1), std::invalid_argument);
+  EXPECT_THROW(correlation_over_blocks({independent.begin(), independent.begin() + 11}, 4),
+               std::invalid_argument);
 }
 
 // δv about the fitted v_z profile and the binned v_x: a bead on the fitted profile has δv_z = 0,

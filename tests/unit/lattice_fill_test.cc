@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
+#include <utility>
 
 #include "core/dem/lattice_fill.h"
 #include "core/dem/silo_geometry.h"
@@ -42,6 +44,35 @@ TEST(LatticeFill, NoBeadStartsInsideAWallOfASteepOrNarrowHopper) {
       EXPECT_GE(closest, 0.5 * d - 1e-9)
           << "β = " << beta << "°, W = " << width << " cm, R = " << radius << " cm";
     }
+  }
+}
+
+// The lattice is its own mirror image in x = 0 and a partial top row is centred, so that nothing
+// in the initial packing favours one side: of 2001 beads (an odd count, so the last row is
+// partial and one bead has no mirror) every bead but at most one has its mirror image, exactly.
+TEST(LatticeFill, IsMirrorSymmetricAndCentresAPartialTopRow) {
+  for (const double beta : {0.0, 30.0, 60.0}) {
+    dem::SimulationConfig config;
+    config.silo.width_cm = 10.0;
+    config.silo.hopper_angle_deg = beta;
+    dem::FillSpec fill;
+    fill.bead_count = 2001;
+    const auto beads = dem::hexagonal_fill(config, fill);
+    ASSERT_EQ(beads.size(), 2001u);
+    std::set<std::pair<double, double>> sites;
+    for (const auto& b : beads) sites.insert({b.x, b.z});
+    int unpaired = 0;
+    for (const auto& b : beads) unpaired += sites.count({-b.x, b.z}) ? 0 : 1;
+    EXPECT_LE(unpaired, 1) << "β = " << beta << "°";
+    const double top = beads.back().z;
+    double lowest = 0, highest = 0;  // the top row's extent
+    for (const auto& b : beads) {
+      if (b.z != top) continue;
+      lowest = std::min(lowest, b.x), highest = std::max(highest, b.x);
+    }
+    // Filled from the centre outwards: its two ends are a spacing apart at most.
+    EXPECT_LE(std::abs(highest + lowest), 1.01 * config.material.diameter_cm + 1e-12)
+        << "β = " << beta << "°";
   }
 }
 

@@ -7,10 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <random>
 #include <stdexcept>
 
 #include "client/units.h"
 #include "client/validate_plan.h"
+#include "core/measure/fluctuations.h"
+#include "wire/run_report.h"
 
 namespace siloflow::cli {
 namespace {
@@ -137,6 +140,57 @@ TEST(ValidateClaims, TheFitsTakeEachPointsFirstSeedOnly) {
   for (const auto& g : fits.groups()) EXPECT_EQ(g.runs_size(), 2) << g.hopper_angle_deg();
   const ClaimResult r = claim("fig2b.pearson").check(d);
   EXPECT_EQ(r.verdict, Verdict::not_run) << r.value;
+}
+
+// A fig6 run whose crossings come in clusters of `cluster` alike (R = 1 cm, the fitted v_z
+// profile 50 (1 − (x/R)²)^0.5 cm/s, v_x 0 in every bin), δv_z = ρ δv_x + noise, 32 blocks, 2560
+// crossings.
+v1::RunResult clustered_fluctuations(double rho, int cluster, unsigned seed) {
+  v1::RunResult r = run(30, 1.0, 1.1, 0.23, 20000, 100);
+  r.mutable_summary()->set_v_c_cm_s(50), r.mutable_summary()->set_a(0.5);
+  auto* report = r.mutable_report();
+  for (int k = 0; k < 20; ++k) report->mutable_profiles()->add_vx_cm_s(0);
+  for (int b = 0; b < 32; ++b) report->mutable_flow_rate()->add_blocks();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 3.0);
+  std::uniform_real_distribution<double> across(-0.95, 0.95);
+  auto* c = report->mutable_crossings();
+  for (int i = 0; i < 2560 / cluster; ++i) {
+    const double x = across(rng), dvx = normal(rng);
+    const double dvz = rho * dvx + std::sqrt(1 - rho * rho) * normal(rng);
+    for (int k = 0; k < cluster; ++k) {
+      c->add_t_s(1e-4 * c->t_s_size()), c->add_x_cm(x), c->add_vx_cm_s(dvx);
+      c->add_vz_cm_s(-(dvz + 50 * std::sqrt(1 - x * x)));
+    }
+  }
+  const auto deviations = wire::velocity_deviations(r);
+  auto* f = report->mutable_fluctuations();
+  f->set_samples(static_cast<int>(deviations.size()));
+  f->set_correlation(measure::correlation_over_blocks(deviations, 32).r);
+  return r;
+}
+
+// Crossings in clusters of four, uncorrelated: r spreads as 640 independent ones would, some
+// 0.040, so a test at 2/√n (0.040 for 2560) would fail about a third of such runs; the claim's
+// |r| < 0.1 is 2.5σ of that spread, and of 20 runs (fixed seeds: repeatable) at least 4 lie
+// beyond 2/√n and at most 1 fails (Binomial(20, 0.012): 2 or more with probability 0.02). A real
+// correlation (ρ = 0.5) fails.
+TEST(ValidateClaims, AWeakCorrelationPassesWhateverTheCrossingsClusters) {
+  ValidationData d;
+  int beyond_iid = 0, failed = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    d.runs["fig6"] = {clustered_fluctuations(0.0, 4, seed)};
+    const double r = d.runs["fig6"][0].report().fluctuations().correlation();
+    beyond_iid += std::abs(r) > 2 / std::sqrt(2560.0) ? 1 : 0;
+    const ClaimResult none = claim("fig6.uncorrelated").check(d);
+    EXPECT_NE(none.value.find("32 blocks"), std::string::npos) << none.value;
+    failed += none.verdict == Verdict::fail ? 1 : 0;
+  }
+  EXPECT_GE(beyond_iid, 4);
+  EXPECT_LE(failed, 1);
+  d.runs["fig6"] = {clustered_fluctuations(0.5, 4, 1)};
+  const ClaimResult strong = claim("fig6.uncorrelated").check(d);
+  EXPECT_EQ(strong.verdict, Verdict::fail) << strong.value;
 }
 
 const Study& study_named(const ValidationPlan& plan, const std::string& name) {
