@@ -1,12 +1,17 @@
 // The machine's side of the engine's limit (bench/RESULTS.md): how fast this machine streams memory
 // with one and two threads, and how long a load waits at each working-set size, so that the
-// engine's bytes per particle-step can be set against them. Prints one line per measurement:
+// engine's bytes per particle-step can be set against them; and whether a second engine thread
+// shares the first one's floating-point units. Prints one line per measurement:
 //   memory stream threads=1 triad_gb_s=34.1 read_gb_s=24.9
 //   memory latency working_set_kib=1024 ns_per_load=9.4
-// Triad: a = b + 3c over three 128 MiB arrays (24 bytes moved per element, write-allocate not
-// counted); read: the sum of two of them. Latency: a chase through the cache lines of the working
-// set in a random cyclic order. Best of five rounds.
+//   cores fp_throughput threads=2 seconds=1.02
+// The last runs the same loop on one thread, then on two at once (the time is the slower
+// thread's): two threads of one SMT core share its floating-point units and take twice as long,
+// two cores do not. Triad: a = b + 3c over three 128 MiB arrays (24 bytes moved per element,
+// write-allocate not counted); read: the sum of two of them. Latency: a chase through the cache
+// lines of the working set in a random cyclic order. Best of five rounds (three for the cores).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -89,10 +94,56 @@ void latency(std::size_t kib) {
   std::fprintf(stderr, "# end of chase %zu\n", at);
 }
 
+// Each of `threads` threads runs work() at once, started together; the slowest one's time.
+template <typename Work>
+double timed_each(int threads, Work work) {
+  std::atomic<int> ready{0};
+  std::vector<double> took(static_cast<std::size_t>(threads));
+  std::vector<std::thread> team;
+  for (int t = 0; t < threads; ++t) {
+    team.emplace_back([&, t] {
+      ready.fetch_add(1);
+      while (ready.load() < threads) {
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      work(t);
+      took[static_cast<std::size_t>(t)] = seconds_since(t0);
+    });
+  }
+  for (auto& member : team) member.join();
+  return *std::max_element(took.begin(), took.end());
+}
+
+// Eight independent chains of two-wide multiply-add (the baseline's registers are two doubles
+// wide; wider generic vectors GCC keeps on the stack), named, not an array, for the same reason:
+// bound by the floating-point units' throughput, not by a latency or memory.
+using Two = double __attribute__((vector_size(16)));
+
+void fp_throughput(int threads) {
+  constexpr long kTurns = 200'000'000;
+  std::vector<double> sink(static_cast<std::size_t>(threads));
+  const auto chains = [&](int t) {
+    const Two one = Two{} + 1.0, m = Two{} + 0.9999999, c = Two{} + 1e-7;
+    Two a0 = one, a1 = one + 1e-9, a2 = one + 2e-9, a3 = one + 3e-9;
+    Two a4 = one + 4e-9, a5 = one + 5e-9, a6 = one + 6e-9, a7 = one + 7e-9;
+    for (long i = 0; i < kTurns; ++i) {
+      a0 = a0 * m + c, a1 = a1 * m + c, a2 = a2 * m + c, a3 = a3 * m + c;
+      a4 = a4 * m + c, a5 = a5 * m + c, a6 = a6 * m + c, a7 = a7 * m + c;
+    }
+    const Two total = ((a0 + a1) + (a2 + a3)) + ((a4 + a5) + (a6 + a7));
+    sink[static_cast<std::size_t>(t)] = total[0] + total[1];
+  };
+  double best = 1e30;
+  for (int round = 0; round < 3; ++round) best = std::min(best, timed_each(threads, chains));
+  std::printf("cores fp_throughput threads=%d seconds=%.3f\n", threads, best);
+  std::fprintf(stderr, "# checksum %g\n", std::accumulate(sink.begin(), sink.end(), 0.0));
+}
+
 }  // namespace
 
 int main() {
   for (int threads : {1, 2}) stream(threads);
   for (std::size_t kib : {32, 256, 1024, 4096, 16384, 65536}) latency(kib);
+  for (int threads : {1, 2}) fp_throughput(threads);
   return 0;
 }
