@@ -12,9 +12,10 @@ namespace {
 // Calls site(x, z) for every lattice site in rows 0 .. max_rows-1 that lies inside the silo with
 // room for a bead; stops when site returns false. The lattice is its own mirror image in x = 0
 // (even rows have a site at x = 0, odd rows at ±a/2), and each row is visited from the centre
-// outwards, left and right in turn, so that a partial top row is centred too: a fill started at
-// one side wall sits differently against the two orifice edges and hopper walls, and the
-// fig6 point's flow came out lopsided for every seed (docs/model.md, "Initial packing").
+// outwards, left and right in turn, so that a partial top row is centred too. A fill started at
+// one side wall sits off the mirror line and leaves its partial row to one side, and with it the
+// fig6 point's flow came out lopsided the same way for every seed (docs/model.md, "Initial
+// packing").
 template <typename Site>
 void for_each_site(const SimulationConfig& c, double spacing_over_d, int max_rows, Site site) {
   const double d = c.material.diameter_cm;
