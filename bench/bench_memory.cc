@@ -114,9 +114,9 @@ double timed_each(int threads, Work work) {
   return *std::max_element(took.begin(), took.end());
 }
 
-// Eight independent chains of two-wide multiply-add (the baseline's registers are two doubles
-// wide; wider generic vectors GCC keeps on the stack), named, not an array, for the same reason:
-// bound by the floating-point units' throughput, not by a latency or memory.
+// Independent chains of two-wide multiply-add held in registers (the baseline's registers are two
+// doubles wide, and GCC keeps wider generic vectors, or an array of them, on the stack): bound by
+// the floating-point units' throughput, not by a latency or memory.
 using Two = double __attribute__((vector_size(16)));
 
 void fp_throughput(int threads) {
