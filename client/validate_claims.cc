@@ -278,13 +278,11 @@ ClaimResult uncorrelated(const ValidationData& d) {
   const auto& run = d.study("fig6")[0];
   const auto deviations = wire::velocity_deviations(run);
   const int blocks = run.report().flow_rate().blocks_size();
-  if (blocks < 2 || deviations.size() < 3 * static_cast<std::size_t>(blocks)) {
-    return {"fewer than 2 blocks of crossings", Verdict::not_run};
-  }
   const auto r = measure::correlation_over_blocks(deviations, blocks);
+  if (!r) return {"fewer than 2 blocks of crossings", Verdict::not_run};
   const double iid = 1 / std::sqrt(static_cast<double>(f->samples()));
   const std::string value = "r = " + number(f->correlation(), "%+.3f") + " ± " +
-                            number(r.standard_error, "%.3f") + " (jackknife over the " +
+                            number(r->standard_error, "%.3f") + " (jackknife over the " +
                             std::to_string(blocks) + " blocks; as independent crossings ± " +
                             number(iid, "%.3f") + ")";
   return {value, std::abs(f->correlation()) < kWeakCorrelation ? Verdict::pass : Verdict::fail};

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 #include "core/measure/sample_statistics.h"
 
@@ -102,14 +100,10 @@ NormalityWithinBins normality_within_bins(const std::vector<VelocityDeviation>& 
   return out;
 }
 
-BlockCorrelation correlation_over_blocks(const std::vector<VelocityDeviation>& deviations,
-                                         int groups) {
+std::optional<BlockCorrelation> correlation_over_blocks(
+    const std::vector<VelocityDeviation>& deviations, int groups) {
   const std::size_t n = deviations.size();
-  if (groups < 2 || n < 3 * static_cast<std::size_t>(groups)) {
-    throw std::invalid_argument("correlation_over_blocks: " + std::to_string(n) +
-                                " deviations in " + std::to_string(groups) +
-                                " groups, need at least 2 groups of 3");
-  }
+  if (groups < 2 || n < 3 * static_cast<std::size_t>(groups)) return std::nullopt;
   const auto k = static_cast<std::size_t>(groups);
   // Group g is [g n / k, (g + 1) n / k): sizes differ by at most one.
   std::vector<double> left_out(k);
@@ -117,7 +111,7 @@ BlockCorrelation correlation_over_blocks(const std::vector<VelocityDeviation>& d
   const SampleStatistics s = sample_statistics(left_out);
   // The jackknife's variance, (k − 1)/k Σ (r_g − mean)², from the sample variance Σ/(k − 1).
   const double kd = static_cast<double>(k);
-  return {pearson(deviations), s.std * (kd - 1.0) / std::sqrt(kd), groups};
+  return BlockCorrelation{pearson(deviations), s.std * (kd - 1.0) / std::sqrt(kd), groups};
 }
 
 }  // namespace siloflow::measure

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "core/dem/bead_state.h"
@@ -57,14 +58,13 @@ NormalityWithinBins normality_within_bins(const std::vector<VelocityDeviation>& 
 // `groups` runs of consecutive deviations (crossing order; the flow-rate blocks of the window).
 // A run's crossings come in clusters (at the fig6 point the blocks' own r spread some twice what
 // independent crossings would give), so 1/√n understates the spread of r; a group keeps a
-// block's cluster together. Throws std::invalid_argument for fewer than 2 groups or fewer than 3
-// deviations a group.
+// block's cluster together. None for fewer than 2 groups or fewer than 3 deviations a group.
 struct BlockCorrelation {
   double r = 0;
   double standard_error = 0;
   int groups = 0;
 };
-BlockCorrelation correlation_over_blocks(const std::vector<VelocityDeviation>& deviations,
-                                         int groups);
+std::optional<BlockCorrelation> correlation_over_blocks(
+    const std::vector<VelocityDeviation>& deviations, int groups);
 
 }  // namespace siloflow::measure

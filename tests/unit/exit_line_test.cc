@@ -8,7 +8,6 @@
 #include <fstream>
 #include <random>
 #include <sstream>
-#include <stdexcept>
 
 #include "core/measure/exit_line_probe.h"
 #include "core/measure/fluctuations.h"
@@ -146,17 +145,16 @@ TEST(CorrelationOverBlocks, GivesTheSpreadOfIndependentPairsAndOfClusteredOnes) 
   std::vector<VelocityDeviation> independent, clustered;
   for (int i = 0; i < 6400; ++i) independent.push_back(pair());
   for (int i = 0; i < 1600; ++i) clustered.insert(clustered.end(), 4, pair());
-  const auto a = correlation_over_blocks(independent, 64);
+  const auto a = correlation_over_blocks(independent, 64).value();
   const double spread = (1 - rho * rho) / std::sqrt(6400.0);
   EXPECT_EQ(a.groups, 64);
   EXPECT_NEAR(a.r, rho, 3 * spread);
   EXPECT_NEAR(a.standard_error / spread, 1.0, 0.3);
-  const auto b = correlation_over_blocks(clustered, 64);
+  const auto b = correlation_over_blocks(clustered, 64).value();
   EXPECT_NEAR(b.r, rho, 3 * 2 * spread);
   EXPECT_NEAR(b.standard_error / (2 * spread), 1.0, 0.3);
-  EXPECT_THROW(correlation_over_blocks(independent, 1), std::invalid_argument);
-  EXPECT_THROW(correlation_over_blocks({independent.begin(), independent.begin() + 11}, 4),
-               std::invalid_argument);
+  EXPECT_FALSE(correlation_over_blocks(independent, 1));
+  EXPECT_FALSE(correlation_over_blocks({independent.begin(), independent.begin() + 11}, 4));
 }
 
 // δv about the fitted v_z profile and the binned v_x: a bead on the fitted profile has δv_z = 0,

@@ -166,7 +166,7 @@ v1::RunResult clustered_fluctuations(double rho, int cluster, unsigned seed) {
   const auto deviations = wire::velocity_deviations(r);
   auto* f = report->mutable_fluctuations();
   f->set_samples(static_cast<int>(deviations.size()));
-  f->set_correlation(measure::correlation_over_blocks(deviations, 32).r);
+  f->set_correlation(measure::correlation_over_blocks(deviations, 32).value().r);
   return r;
 }
 
