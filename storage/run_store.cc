@@ -1,5 +1,6 @@
 #include "storage/run_store.h"
 
+#include "core/measure/flow_rate_error.h"
 #include "storage/run_columns.h"
 #include "storage/run_row.h"
 
@@ -155,6 +156,11 @@ CREATE TABLE run_reports (
 INSERT INTO run_reports SELECT run_id, report FROM runs;
 ALTER TABLE runs DROP COLUMN report;
 )sql",
+    // 8: the flow rate's standard error from batches of blocks (core/measure/flow_rate_error.h:
+    // the blocks are correlated, and std/√n understated it). RunStore::take_flow_rate_errors
+    // recomputes it for every stored run from its blocks, in its report and its row; no table
+    // changes.
+    "",
 };
 
 }  // namespace
@@ -240,6 +246,7 @@ void RunStore::migrate() {
   for (int v = have; v < kSchemaVersion; ++v) {
     db_.exec(kMigrations[v]);
     if (v + 1 == 4) move_reports_into_messages();
+    if (v + 1 == 8) take_flow_rate_errors();
   }
   // A field added to RunSummary since this store was written: its column, filled from the reports.
   if (ensure_run_columns(db_)) {
@@ -297,6 +304,26 @@ void RunStore::move_reports_into_messages() {
       });
   db_.exec("ALTER TABLE runs DROP COLUMN parameters_json");
   db_.exec("ALTER TABLE runs DROP COLUMN result_json");
+}
+
+void RunStore::take_flow_rate_errors() {
+  ensure_run_columns(db_);
+  rederive_rows(
+      "report FROM runs JOIN run_reports USING (run_id)",
+      [](const Statement& s, int column) {
+        v1::RunReport report;
+        if (!report.ParseFromString(s.blob(column))) throw StoreError("an unreadable report");
+        if (report.has_flow_rate()) {
+          std::vector<double> rates;
+          for (const auto& b : report.flow_rate().blocks()) rates.push_back(b.rate_beads_per_s());
+          report.mutable_flow_rate()->set_sem_beads_per_s(measure::flow_rate_sem(rates));
+        }
+        return report;
+      },
+      [this](std::int64_t run_id, const v1::RunReport& report) {
+        Statement s(db_.handle(), "UPDATE run_reports SET report = ?1 WHERE run_id = ?2");
+        s.bind_blob(1, report.SerializeAsString()).bind(2, run_id).run();
+      });
 }
 
 std::int64_t RunStore::insert(const v1::RunReport& report, const std::string& job_key,

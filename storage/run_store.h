@@ -15,7 +15,7 @@
 
 namespace siloflow::storage {
 
-inline constexpr int kSchemaVersion = 7;
+inline constexpr int kSchemaVersion = 8;
 
 class RunStore {
  public:
@@ -70,6 +70,7 @@ class RunStore {
                                          std::string* next_page_token);
   void migrate();
   void move_reports_into_messages();  // schema 3 → 4
+  void take_flow_rate_errors();       // schema 7 → 8
   // Every row derived again from its report, keeping what only the store knows: run_id, job_key,
   // owner, created_at. `read_report` reads the report from the last column of
   // "SELECT <run columns>, <report_from>"; `write_report`, if given, stores the report read.

@@ -13,6 +13,7 @@ add_executable(unit_tests
   unit/checkpoint_test.cc
   unit/numerical_health_test.cc
   unit/flow_rate_probe_test.cc
+  unit/flow_rate_error_test.cc
   unit/profile_fit_test.cc
   unit/exit_line_test.cc
   unit/units_test.cc

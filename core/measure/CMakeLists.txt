@@ -4,6 +4,7 @@ find_package(Boost 1.74 REQUIRED)
 add_library(siloflow_measure
   flow_rate_probe.cc
   flow_rate_drift.cc
+  flow_rate_error.cc
   exit_line_probe.cc
   least_squares.cc
   profile_fit.cc

@@ -15,12 +15,12 @@ struct FlowRateDrift {
   double early_beads_per_s;  // the mean of the first half of the blocks (the middle one left out)
   double late_beads_per_s;   // the mean of the second half
   double relative;           // late / early − 1
-  double relative_error;     // its standard error, from the halves' standard errors
+  double relative_error;     // its standard error, from the halves' (flow_rate_sem)
 };
 
 // Each half's standard error from fewer blocks than this is too rough for a 2σ test: from two
 // blocks it has one degree of freedom, and a trendless flow would clear 2σ in about a fifth of
-// its runs.
+// its runs (a half of 4 blocks takes its standard error from batches of 2).
 constexpr std::size_t kDriftBlocksPerHalf = 4;
 
 // nullopt with fewer than 2 kDriftBlocksPerHalf blocks, when the first half's mean is not

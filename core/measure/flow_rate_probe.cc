@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/measure/flow_rate_error.h"
 #include "core/measure/sample_statistics.h"
 
 namespace siloflow::measure {
@@ -86,7 +87,7 @@ FlowRateResult FlowRateProbe::result() const {
   const SampleStatistics q = sample_statistics(rates);
   r.mean_beads_per_s = q.mean;
   r.std_beads_per_s = q.std;
-  r.sem_beads_per_s = q.sem;
+  r.sem_beads_per_s = flow_rate_sem(rates);
   r.mass_g_per_s = r.mean_beads_per_s * bead_mass_g_;
   return r;
 }

@@ -4,7 +4,8 @@
 // downward (the engine interpolates the instant within the step). Let t_j be the time of the j-th
 // crossing after the orifice opened (t_0 = 0, the opening). Block i spans crossings ΔN·i ..
 // ΔN·(i+1) and Q_i = ΔN / (t_{ΔN(i+1)} − t_{ΔN·i}). The first `skip_blocks` blocks are the start-up
-// transient; Q is the mean of the next `blocks` blocks, with their sample standard deviation.
+// transient; Q is the mean of the next `blocks` blocks, with their sample standard deviation and
+// its standard error from batches of blocks (flow_rate_error.h: the blocks are correlated).
 #pragma once
 
 #include <cstdint>
@@ -32,7 +33,7 @@ struct FlowRateResult {
   std::vector<FlowRateBlock> blocks;  // measured blocks so far (fewer than asked if cut short)
   double mean_beads_per_s = 0.0;      // NaN-free: 0 when no block was measured
   double std_beads_per_s = 0.0;       // sample standard deviation (n − 1); 0 for one block
-  double sem_beads_per_s = 0.0;       // std / sqrt(n)
+  double sem_beads_per_s = 0.0;       // the standard error of the mean: flow_rate_sem
   double mass_g_per_s = 0.0;          // mean × bead mass
   bool complete = false;              // all `blocks` measured
 };

@@ -1,5 +1,6 @@
-// The mean of a sample, its standard deviation (with n − 1) and the standard error of the mean:
-// one computation for the flow-rate blocks, the halves of their drift and the fluctuations.
+// The mean of a sample, its standard deviation (with n − 1) and the standard error of the mean of
+// independent values: one computation for the flow-rate blocks, the halves of their drift and the
+// fluctuations. The flow-rate blocks are correlated: their standard error is flow_rate_error.h's.
 #pragma once
 
 #include <cmath>

@@ -87,10 +87,11 @@ TEST(FlowRateDrift, NoiseWithoutATrendIsSteady) {
 }
 
 TEST(FlowRateDrift, ALargeDriftWithinItsNoiseIsNotCalledUnsteady) {
-  // Eight blocks: 1000, 1400, 1000, 1400, then 1300, 1500, 1300, 1500: +17 % between the halves.
-  // Each half's standard error is its spread / √4 (115.5 and 57.7 beads/s), so the drift's is
-  // √((57.7 / 1200)² + (1400 / 1200 · 115.5 / 1200)²) = 12.2 %: not resolved at 2σ.
-  const auto d = measure::flow_rate_drift({1000, 1400, 1000, 1400, 1300, 1500, 1300, 1500});
+  // Eight blocks: 1000, 1400, 1400, 1000, then 1300, 1500, 1500, 1300: +17 % between the halves.
+  // Each half's standard error, from its three batches of two (1200, 1400, 1200 and 1400, 1500,
+  // 1400), is 115.5 and 57.7 beads/s, so the drift's is √((57.7 / 1200)² + (1400 / 1200 · 115.5 /
+  // 1200)²) = 12.2 %: not resolved at 2σ.
+  const auto d = measure::flow_rate_drift({1000, 1400, 1400, 1000, 1300, 1500, 1500, 1300});
   ASSERT_TRUE(d.has_value());
   EXPECT_NEAR(d->relative, 1400.0 / 1200.0 - 1, 1e-12);
   EXPECT_NEAR(d->relative_error, 0.1222, 1e-3);

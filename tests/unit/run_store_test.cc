@@ -6,6 +6,7 @@
 
 #include <set>
 
+#include "core/measure/flow_rate_error.h"
 #include "storage/run_columns.h"
 #include "tests/unit/temp_store.h"
 #include "wire/job_key.h"
@@ -148,8 +149,10 @@ TEST_F(RunStoreTest, ARunRoundTripsWithItsReportAndItsRow) {
 }
 
 // The row says whether the flow was steady, from the report's blocks (measure::flow_rate_drift):
-// 8 blocks, the last 4 at 1.10 times the first 4's rate, plus or minus 1 %, drifted by +10 % with
-// an error of under 1 %: not steady. Two blocks say nothing, and the row leaves all three unset.
+// 8 blocks, the last 4 at 1.10 times the first 4's rate, plus or minus 1 % (low, high, high, low:
+// a half's batches of two see that spread, where alternating blocks would cancel in them),
+// drifted by +10 % with an error of under 1 %: not steady. Two blocks say nothing, and the row
+// leaves all three unset.
 TEST_F(RunStoreTest, TheRowSaysWhetherTheFlowWasSteady) {
   RunStore store(path_);
   v1::RunReport r = report(0, 1, 1.1, 0.23);
@@ -158,7 +161,7 @@ TEST_F(RunStoreTest, TheRowSaysWhetherTheFlowWasSteady) {
   for (int k = 0; k < 8; ++k) {
     auto* b = q->add_blocks();
     b->set_index(k);
-    b->set_rate_beads_per_s((k < 4 ? 7000.0 : 7700.0) * (k % 2 ? 1.01 : 0.99));
+    b->set_rate_beads_per_s((k < 4 ? 7000.0 : 7700.0) * (k % 4 == 1 || k % 4 == 2 ? 1.01 : 0.99));
   }
   const auto drifting = store.get(store.insert(r, "drifting", "ana"))->summary();
   ASSERT_TRUE(drifting.has_flow_rate_drift());
@@ -170,6 +173,38 @@ TEST_F(RunStoreTest, TheRowSaysWhetherTheFlowWasSteady) {
   EXPECT_FALSE(short_run.has_flow_rate_drift());
   EXPECT_FALSE(short_run.has_flow_rate_drift_error());
   EXPECT_FALSE(short_run.has_steady_flow());
+}
+
+// A store of schema 7 kept each run's flow-rate standard error as std/√n of its blocks; opened,
+// every run's is taken again from its blocks in batches (measure::flow_rate_sem), in its row and
+// in its report. Eight blocks at 7000 beads/s, then eight at 6800: the batches see the halves.
+TEST_F(RunStoreTest, Schema8TakesTheFlowRatesStandardErrorFromBatchesOfBlocks) {
+  v1::RunReport r = report(0, 1, 1.1, 0.23);
+  std::vector<double> rates;
+  auto* q = r.mutable_flow_rate();
+  q->clear_blocks();
+  for (int k = 0; k < 16; ++k) {
+    rates.push_back(k < 8 ? 7000.0 : 6800.0);
+    auto* b = q->add_blocks();
+    b->set_index(k);
+    b->set_rate_beads_per_s(rates.back());
+  }
+  q->set_sem_beads_per_s(25.8);  // std/√16, as schema 7's runs were written
+  std::int64_t id = 0;
+  {
+    RunStore store(path_);
+    id = store.insert(r, "k", "ana");
+    store.database().exec("PRAGMA user_version = 7");
+  }
+  RunStore store(path_);
+  EXPECT_EQ(store.schema_version(), kSchemaVersion);
+  const auto run = store.get(id);
+  ASSERT_TRUE(run);
+  const double sem = measure::flow_rate_sem(rates);
+  EXPECT_GT(sem, 1.5 * 25.8);
+  EXPECT_DOUBLE_EQ(run->summary().flow_rate_sem_beads_per_s(), sem);
+  EXPECT_DOUBLE_EQ(run->report().flow_rate().sem_beads_per_s(), sem);
+  EXPECT_EQ(run->summary().owner(), "ana");  // what only the store knew is kept
 }
 
 TEST_F(RunStoreTest, QueriesByParametersTolerateFloatNoise) {
@@ -400,7 +435,9 @@ PRAGMA user_version = 3;
   EXPECT_EQ(row.hopper_angle_deg(), 30);
   EXPECT_EQ(row.plate_friction(), 0.23);
   EXPECT_EQ(row.flow_rate_mean_beads_per_s(), 6996);
-  EXPECT_EQ(row.flow_rate_sem_beads_per_s(), 97.5);  // a new column, filled from the report
+  // A new column, filled from the report; then schema 8 takes it from the blocks (7000 and 6992:
+  // std 5.66 beads/s, over √2).
+  EXPECT_DOUBLE_EQ(row.flow_rate_sem_beads_per_s(), 4.0);
   EXPECT_EQ(row.diameter_cm(), 0.1);
   EXPECT_EQ(row.j_c_cm_s(), 40);
   const auto& r = run->report();
