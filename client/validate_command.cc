@@ -21,6 +21,7 @@
 #include "client/validate_claims.h"
 #include "client/validate_plan.h"
 #include "core/measure/flow_rate_drift.h"
+#include "core/measure/flow_rate_error.h"
 #include "core/protocol/discharge.h"
 #include "storage/job_state.h"
 #include "storage/run_store.h"
@@ -425,8 +426,10 @@ int write_report(const fs::path& path, const ValidationPlan& plan, std::size_t f
   }
   md << "The claims are those of docs/validation.md, each with its tolerance stated in the code "
         "before any run (client/validate_claims.cc). Uncertainties are one standard error (a "
-        "run's Q from batches of 8 of its blocks, which are correlated; runs of one point with "
-        "other seeds still spread some 1.3 times as much: docs/model.md, \"Flow rate\"); a "
+        "run's Q from overlapping batches of "
+     << measure::kFlowRateBatchBlocks
+     << " of its blocks, which are correlated; at the quick scale, runs of one point with other "
+        "seeds still spread some 1.3 times as much: docs/model.md, \"Flow rate\"); a "
         "difference or a trend is resolved when it is more than 2σ from zero.\n\n"
         "## Claims\n\n| claim | the paper | siloflow | tolerance, and why | verdict |\n"
         "|---|---|---|---|---|\n";

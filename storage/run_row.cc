@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/measure/flow_rate_drift.h"
+#include "core/measure/flow_rate_error.h"
 #include "storage/sqlite_db.h"
 
 namespace siloflow::storage {
@@ -45,6 +46,15 @@ v1::RunSummary summary_of(const v1::RunReport& r) {
   if (fit.has_v_c_cm_s()) s.set_v_c_cm_s(fit.v_c_cm_s().value());
   if (fit.has_j_c_cm_s()) s.set_j_c_cm_s(fit.j_c_cm_s().value());
   return s;
+}
+
+void take_flow_rate_error(v1::RunReport& report) {
+  if (report.flow_rate().blocks_size() < 2) return;
+  std::vector<double> block_rates_beads_per_s;
+  for (const auto& b : report.flow_rate().blocks()) {
+    block_rates_beads_per_s.push_back(b.rate_beads_per_s());
+  }
+  report.mutable_flow_rate()->set_sem_beads_per_s(measure::flow_rate_sem(block_rates_beads_per_s));
 }
 
 namespace {

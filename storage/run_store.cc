@@ -1,6 +1,5 @@
 #include "storage/run_store.h"
 
-#include "core/measure/flow_rate_error.h"
 #include "storage/run_columns.h"
 #include "storage/run_row.h"
 
@@ -158,8 +157,9 @@ ALTER TABLE runs DROP COLUMN report;
 )sql",
     // 8: the flow rate's standard error from batches of blocks (core/measure/flow_rate_error.h:
     // the blocks are correlated, and std/√n understated it). RunStore::take_flow_rate_errors
-    // recomputes it for every stored run from its blocks, in its report and its row; no table
-    // changes.
+    // takes it again for every stored run from its blocks, in its report and its row (with the
+    // row's drift, whose error the same rule gives); no table changes. Every run inserted since
+    // is given it the same way (take_flow_rate_error), whatever build measured it.
     "",
 };
 
@@ -186,6 +186,13 @@ v1::RunSummary read_row(const Statement& s, const std::vector<Column>& columns =
     read_column(s, static_cast<int>(i), &row, columns[i]);
   }
   return row;
+}
+
+// The stored report in `column` of a row (run_reports.report).
+v1::RunReport parsed_report(const Statement& s, int column) {
+  v1::RunReport report;
+  if (!report.ParseFromString(s.blob(column))) throw StoreError("an unreadable report");
+  return report;
 }
 
 // UPDATE runs SET every column but run_id, for one run.
@@ -250,14 +257,7 @@ void RunStore::migrate() {
   }
   // A field added to RunSummary since this store was written: its column, filled from the reports.
   if (ensure_run_columns(db_)) {
-    rederive_rows("report FROM runs JOIN run_reports USING (run_id)",
-                  [](const Statement& s, int column) {
-                    v1::RunReport report;
-                    if (!report.ParseFromString(s.blob(column))) {
-                      throw StoreError("an unreadable report");
-                    }
-                    return report;
-                  });
+    rederive_rows("report FROM runs JOIN run_reports USING (run_id)", parsed_report);
   }
   // Only a store that changed is written: one on a full disk still opens, to be read.
   if (have != kSchemaVersion) db_.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
@@ -266,21 +266,28 @@ void RunStore::migrate() {
 
 void RunStore::rederive_rows(const std::string& report_from, const ReportReader& read_report,
                              const ReportWriter& write_report) {
-  std::vector<std::pair<v1::RunSummary, std::optional<v1::RunReport>>> rows;
+  // Run by run, not every report read first: a paper-scale report is megabytes.
+  std::vector<std::int64_t> ids;
   {
-    Statement s(db_.handle(), "SELECT " + run_column_list() + ", " + report_from);
-    const int column = static_cast<int>(run_columns().size());
-    while (s.step()) {
-      std::optional<v1::RunReport> report;
+    Statement s(db_.handle(), "SELECT run_id FROM runs ORDER BY run_id");
+    while (s.step()) ids.push_back(s.integer(0));
+  }
+  const int column = static_cast<int>(run_columns().size());
+  for (const std::int64_t id : ids) {
+    v1::RunSummary old_row;
+    std::optional<v1::RunReport> report;
+    {
+      Statement s(db_.handle(),
+                  "SELECT " + run_column_list() + ", " + report_from + " WHERE run_id = ?1");
+      s.bind(1, id);
+      if (!s.step()) continue;
       try {
         report = read_report(s, column);
       } catch (const StoreError&) {
         // A report that cannot be read keeps its row as it was: the run stays listed.
       }
-      rows.emplace_back(read_row(s), std::move(report));
+      old_row = read_row(s);
     }
-  }
-  for (const auto& [old_row, report] : rows) {
     if (!report) continue;
     v1::RunSummary row = summary_of(*report);
     row.set_run_id(old_row.run_id());
@@ -311,13 +318,8 @@ void RunStore::take_flow_rate_errors() {
   rederive_rows(
       "report FROM runs JOIN run_reports USING (run_id)",
       [](const Statement& s, int column) {
-        v1::RunReport report;
-        if (!report.ParseFromString(s.blob(column))) throw StoreError("an unreadable report");
-        if (report.has_flow_rate()) {
-          std::vector<double> rates;
-          for (const auto& b : report.flow_rate().blocks()) rates.push_back(b.rate_beads_per_s());
-          report.mutable_flow_rate()->set_sem_beads_per_s(measure::flow_rate_sem(rates));
-        }
+        v1::RunReport report = parsed_report(s, column);
+        take_flow_rate_error(report);
         return report;
       },
       [this](std::int64_t run_id, const v1::RunReport& report) {
@@ -334,8 +336,10 @@ std::int64_t RunStore::insert(const v1::RunReport& report, const std::string& jo
   return id;
 }
 
-std::int64_t RunStore::insert_within(const v1::RunReport& report, const std::string& job_key,
+std::int64_t RunStore::insert_within(const v1::RunReport& measured, const std::string& job_key,
                                      const std::string& owner) {
+  v1::RunReport report = measured;
+  take_flow_rate_error(report);
   v1::RunSummary row = summary_of(report);
   row.set_job_key(job_key);
   row.set_owner(owner);

@@ -20,7 +20,8 @@ struct FlowRateDrift {
 
 // Each half's standard error from fewer blocks than this is too rough for a 2σ test: from two
 // blocks it has one degree of freedom, and a trendless flow would clear 2σ in about a fifth of
-// its runs (a half of 4 blocks takes its standard error from batches of 2).
+// its runs. A half takes its standard error from batches as Q does (flow_rate_sem: of one block
+// in a half of 4 to 7, of 4 in one of 16, of 8 in one of 32).
 constexpr std::size_t kDriftBlocksPerHalf = 4;
 
 // nullopt with fewer than 2 kDriftBlocksPerHalf blocks, when the first half's mean is not

@@ -8,7 +8,8 @@ namespace siloflow::measure {
 double batch_means_sem(const double* first, const double* last, std::size_t batch) {
   const std::size_t n = static_cast<std::size_t>(last - first);
   if (n < 2) return 0.0;
-  const std::size_t b = std::clamp<std::size_t>(batch, 1, n / 2);
+  // At most a quarter of the series: every error keeps some 4.5 degrees of freedom or more.
+  const std::size_t b = std::clamp<std::size_t>(batch, 1, std::max<std::size_t>(1, n / 4));
   double sum = 0.0;
   for (const double* v = first; v != last; ++v) sum += *v;
   const double mean = sum / static_cast<double>(n);
@@ -19,12 +20,12 @@ double batch_means_sem(const double* first, const double* last, std::size_t batc
     const double deviation = batch_sum / static_cast<double>(b) - mean;
     squares += deviation * deviation;
   }
-  const double nb = static_cast<double>(n), bb = static_cast<double>(b);
-  return std::sqrt(bb * squares / ((nb - bb + 1.0) * (nb - bb)));
+  const double values = static_cast<double>(n), length = static_cast<double>(b);
+  return std::sqrt(length * squares / ((values - length + 1.0) * (values - length)));
 }
 
-double flow_rate_sem(const double* first, const double* last) {
-  return batch_means_sem(first, last, kCorrelatedBlocks);
+double flow_rate_sem(const double* first_rate, const double* last_rate) {
+  return batch_means_sem(first_rate, last_rate, kFlowRateBatchBlocks);
 }
 
 }  // namespace siloflow::measure

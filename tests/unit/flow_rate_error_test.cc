@@ -22,12 +22,13 @@ TEST(BatchMeansSem, BatchesOfOneGiveTheStandardErrorOfIndependentValues) {
   EXPECT_NEAR(sem_of(v, 1), sample_statistics(v).sem, 1e-12 * 7000);
 }
 
-TEST(BatchMeansSem, AShortSeriesTakesBatchesOfHalfItsLength) {
-  const std::vector<double> v{7000, 6800, 7300, 6900, 7100};
+TEST(BatchMeansSem, AShortSeriesTakesBatchesOfAQuarterOfItsLength) {
+  const std::vector<double> v{7000, 6800, 7300, 6900, 7100, 7250, 6950, 7050, 7150};
   EXPECT_EQ(sem_of(v, 8), sem_of(v, 2));
+  EXPECT_NE(sem_of(v, 8), sem_of(v, 1));
   EXPECT_EQ(sem_of({7000}, 8), 0.0);
   EXPECT_EQ(sem_of({}, 8), 0.0);
-  EXPECT_EQ(flow_rate_sem(v), sem_of(v, kCorrelatedBlocks));
+  EXPECT_EQ(flow_rate_sem(v), sem_of(v, kFlowRateBatchBlocks));
 }
 
 // Blocks whose neighbours alternate about the mean are anticorrelated: batches of 2 average

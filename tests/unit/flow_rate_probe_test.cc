@@ -1,6 +1,7 @@
 #include "core/measure/flow_rate_probe.h"
 
 #include "core/measure/flow_rate_drift.h"
+#include "core/measure/flow_rate_error.h"
 
 #include <gtest/gtest.h>
 
@@ -46,6 +47,26 @@ TEST(FlowRateProbe, BlocksFollowTheCountingRuleAndSkipTheTransient) {
   EXPECT_TRUE(r.complete);
 }
 
+// Q's standard error is its blocks' batch means (flow_rate_error.h), not std/√n: a flow at 7000
+// beads/s for 5 skipped and 8 measured blocks, then at 6800 for 8 more.
+TEST(FlowRateProbe, ItsStandardErrorComesFromBatchesOfItsBlocks) {
+  measure::FlowRateProbe probe({80, 5, 16}, 1.0);
+  std::vector<dem::ExitCrossing> c;
+  double t = 0;
+  for (int j = 1; j <= 21 * 80; ++j) {
+    t += j <= 13 * 80 ? 1 / 7000.0 : 1 / 6800.0;
+    c.push_back({t, j, 0.0, 0.0, -50.0});
+  }
+  probe.add(c);
+  const auto r = probe.result();
+  ASSERT_EQ(r.blocks.size(), 16u);
+  std::vector<double> rates;
+  for (const auto& b : r.blocks) rates.push_back(b.rate_beads_per_s);
+  EXPECT_DOUBLE_EQ(r.sem_beads_per_s, measure::flow_rate_sem(rates));
+  EXPECT_NEAR(r.sem_beads_per_s, 51.89, 0.01);  // as in RunStoreTest, by hand
+  EXPECT_GT(r.sem_beads_per_s, 1.5 * r.std_beads_per_s / 4);
+}
+
 TEST(FlowRateProbe, RefusesNonsenseSettings) {
   EXPECT_THROW(measure::FlowRateProbe({0, 5, 64}, 1.0), std::invalid_argument);
   EXPECT_THROW(measure::FlowRateProbe({80, -1, 64}, 1.0), std::invalid_argument);
@@ -87,11 +108,11 @@ TEST(FlowRateDrift, NoiseWithoutATrendIsSteady) {
 }
 
 TEST(FlowRateDrift, ALargeDriftWithinItsNoiseIsNotCalledUnsteady) {
-  // Eight blocks: 1000, 1400, 1400, 1000, then 1300, 1500, 1500, 1300: +17 % between the halves.
-  // Each half's standard error, from its three batches of two (1200, 1400, 1200 and 1400, 1500,
-  // 1400), is 115.5 and 57.7 beads/s, so the drift's is √((57.7 / 1200)² + (1400 / 1200 · 115.5 /
-  // 1200)²) = 12.2 %: not resolved at 2σ.
-  const auto d = measure::flow_rate_drift({1000, 1400, 1400, 1000, 1300, 1500, 1500, 1300});
+  // Eight blocks: 1000, 1400, 1000, 1400, then 1300, 1500, 1300, 1500: +17 % between the halves.
+  // Each half's standard error is its spread / √4 (115.5 and 57.7 beads/s: a half of four takes
+  // batches of one), so the drift's is √((57.7 / 1200)² + (1400 / 1200 · 115.5 / 1200)²) = 12.2 %:
+  // not resolved at 2σ.
+  const auto d = measure::flow_rate_drift({1000, 1400, 1000, 1400, 1300, 1500, 1300, 1500});
   ASSERT_TRUE(d.has_value());
   EXPECT_NEAR(d->relative, 1400.0 / 1200.0 - 1, 1e-12);
   EXPECT_NEAR(d->relative_error, 0.1222, 1e-3);

@@ -149,10 +149,8 @@ TEST_F(RunStoreTest, ARunRoundTripsWithItsReportAndItsRow) {
 }
 
 // The row says whether the flow was steady, from the report's blocks (measure::flow_rate_drift):
-// 8 blocks, the last 4 at 1.10 times the first 4's rate, plus or minus 1 % (low, high, high, low:
-// a half's batches of two see that spread, where alternating blocks would cancel in them),
-// drifted by +10 % with an error of under 1 %: not steady. Two blocks say nothing, and the row
-// leaves all three unset.
+// 8 blocks, the last 4 at 1.10 times the first 4's rate, plus or minus 1 %, drifted by +10 % with
+// an error of under 1 %: not steady. Two blocks say nothing, and the row leaves all three unset.
 TEST_F(RunStoreTest, TheRowSaysWhetherTheFlowWasSteady) {
   RunStore store(path_);
   v1::RunReport r = report(0, 1, 1.1, 0.23);
@@ -161,7 +159,7 @@ TEST_F(RunStoreTest, TheRowSaysWhetherTheFlowWasSteady) {
   for (int k = 0; k < 8; ++k) {
     auto* b = q->add_blocks();
     b->set_index(k);
-    b->set_rate_beads_per_s((k < 4 ? 7000.0 : 7700.0) * (k % 4 == 1 || k % 4 == 2 ? 1.01 : 0.99));
+    b->set_rate_beads_per_s((k < 4 ? 7000.0 : 7700.0) * (k % 2 ? 1.01 : 0.99));
   }
   const auto drifting = store.get(store.insert(r, "drifting", "ana"))->summary();
   ASSERT_TRUE(drifting.has_flow_rate_drift());
@@ -175,36 +173,61 @@ TEST_F(RunStoreTest, TheRowSaysWhetherTheFlowWasSteady) {
   EXPECT_FALSE(short_run.has_steady_flow());
 }
 
-// A store of schema 7 kept each run's flow-rate standard error as std/√n of its blocks; opened,
-// every run's is taken again from its blocks in batches (measure::flow_rate_sem), in its row and
-// in its report. Eight blocks at 7000 beads/s, then eight at 6800: the batches see the halves.
-TEST_F(RunStoreTest, Schema8TakesTheFlowRatesStandardErrorFromBatchesOfBlocks) {
-  v1::RunReport r = report(0, 1, 1.1, 0.23);
-  std::vector<double> rates;
+// A run whose blocks ran at 7000 beads/s for eight blocks and 6800 for eight more: std/√16 = 25.8
+// beads/s takes them as independent, batches of 4 see the halves: the 13 batch means are 7000
+// five times, 6950, 6900, 6850 and 6800 five times, and √(4 · 67 500 / (13 · 12)) = 51.89.
+v1::RunReport run_of_two_halves(std::vector<double>& block_rates_beads_per_s) {
+  v1::RunReport r;
+  r.mutable_discharge()->set_ended_by("measured");
   auto* q = r.mutable_flow_rate();
-  q->clear_blocks();
   for (int k = 0; k < 16; ++k) {
-    rates.push_back(k < 8 ? 7000.0 : 6800.0);
+    block_rates_beads_per_s.push_back(k < 8 ? 7000.0 : 6800.0);
     auto* b = q->add_blocks();
     b->set_index(k);
-    b->set_rate_beads_per_s(rates.back());
+    b->set_rate_beads_per_s(block_rates_beads_per_s.back());
   }
-  q->set_sem_beads_per_s(25.8);  // std/√16, as schema 7's runs were written
+  q->set_mean_beads_per_s(6900);
+  q->set_sem_beads_per_s(25.8);  // std/√n, as a worker of an older build would send it
+  return r;
+}
+
+// Whichever build measured a run, the store keeps its flow-rate error by this build's rule.
+TEST_F(RunStoreTest, AnInsertedRunsFlowRateErrorIsTakenFromItsBlocks) {
+  std::vector<double> rates;
+  RunStore store(path_);
+  const auto run = store.get(store.insert(run_of_two_halves(rates), "k", "ana"));
+  ASSERT_TRUE(run);
+  EXPECT_NEAR(run->summary().flow_rate_sem_beads_per_s(), 51.89, 0.005);
+  EXPECT_DOUBLE_EQ(run->report().flow_rate().sem_beads_per_s(), measure::flow_rate_sem(rates));
+}
+
+// A store of schema 7 kept each run's flow-rate standard error as std/√n of its blocks; opened,
+// every run's is taken again from its blocks in batches, in its row and in its report.
+TEST_F(RunStoreTest, Schema8TakesTheFlowRatesStandardErrorFromBatchesOfBlocks) {
+  std::vector<double> rates;
+  v1::RunReport r = run_of_two_halves(rates);
   std::int64_t id = 0;
   {
     RunStore store(path_);
     id = store.insert(r, "k", "ana");
+    // As schema 7 wrote it: std/√n in the row and in the report.
+    Statement row(store.database().handle(),
+                  "UPDATE runs SET flow_rate_sem_beads_per_s = 25.8 WHERE run_id = ?1");
+    row.bind(1, id).run();
+    Statement report(store.database().handle(),
+                     "UPDATE run_reports SET report = ?1 WHERE run_id = ?2");
+    report.bind_blob(1, r.SerializeAsString()).bind(2, id).run();
     store.database().exec("PRAGMA user_version = 7");
   }
   RunStore store(path_);
   EXPECT_EQ(store.schema_version(), kSchemaVersion);
   const auto run = store.get(id);
   ASSERT_TRUE(run);
-  const double sem = measure::flow_rate_sem(rates);
-  EXPECT_GT(sem, 1.5 * 25.8);
-  EXPECT_DOUBLE_EQ(run->summary().flow_rate_sem_beads_per_s(), sem);
-  EXPECT_DOUBLE_EQ(run->report().flow_rate().sem_beads_per_s(), sem);
+  EXPECT_NEAR(run->summary().flow_rate_sem_beads_per_s(), 51.89, 0.005);
+  EXPECT_DOUBLE_EQ(run->report().flow_rate().sem_beads_per_s(),
+                   run->summary().flow_rate_sem_beads_per_s());
   EXPECT_EQ(run->summary().owner(), "ana");  // what only the store knew is kept
+  EXPECT_EQ(run->summary().job_key(), "k");
 }
 
 TEST_F(RunStoreTest, QueriesByParametersTolerateFloatNoise) {
