@@ -8,7 +8,8 @@ namespace siloflow::measure {
 double batch_means_sem(const double* first, const double* last, std::size_t batch) {
   const std::size_t n = static_cast<std::size_t>(last - first);
   if (n < 2) return 0.0;
-  // At most a quarter of the series: every error keeps some 4.5 degrees of freedom or more.
+  // At most a quarter of the series: an error from 8 values or more keeps some 4.5 degrees of
+  // freedom.
   const std::size_t b = std::clamp<std::size_t>(batch, 1, std::max<std::size_t>(1, n / 4));
   double sum = 0.0;
   for (const double* v = first; v != last; ++v) sum += *v;

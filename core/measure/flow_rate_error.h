@@ -16,7 +16,7 @@ namespace siloflow::measure {
 // correlation's reach, and still 4 separate batches' worth in the 32 blocks of a quick run. The
 // price is the error's own uncertainty: some 1.5 (n/b − 1) degrees of freedom, 4.5 at 32 blocks
 // and 10 at 64, where std/√n had n − 1 (docs/model.md, "Flow rate"); shorter series take batches
-// of a quarter of their length, so that none has fewer.
+// of a quarter of their length, so that none of 8 blocks or more has fewer (under 8: of one).
 inline constexpr std::size_t kFlowRateBatchBlocks = 8;
 
 // The standard error of the mean of the series [first, last) whose neighbours are correlated, by
