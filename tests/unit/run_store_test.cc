@@ -175,7 +175,7 @@ TEST_F(RunStoreTest, TheRowSaysWhetherTheFlowWasSteady) {
 
 // A run whose blocks ran at 7000 beads/s for eight blocks and 6800 for eight more: std/√16 = 25.8
 // beads/s takes them as independent, batches of 4 see the halves: the 13 batch means are 7000
-// five times, 6950, 6900, 6850 and 6800 five times, and √(4 · 67 500 / (13 · 12)) = 51.89.
+// five times, 6950, 6900, 6850 and 6800 five times, and √(4 · 105 000 / (13 · 12)) = 51.89.
 v1::RunReport run_of_two_halves(std::vector<double>& block_rates_beads_per_s) {
   v1::RunReport r;
   r.mutable_discharge()->set_ended_by("measured");
