@@ -9,6 +9,17 @@
 #include "storage/sqlite_db.h"
 
 namespace siloflow::storage {
+namespace {
+
+// The rates of a report's flow-rate blocks, in order (beads/s).
+std::vector<double> block_rates_of(const v1::FlowRate& flow) {
+  std::vector<double> rates;
+  rates.reserve(static_cast<std::size_t>(flow.blocks_size()));
+  for (const auto& b : flow.blocks()) rates.push_back(b.rate_beads_per_s());
+  return rates;
+}
+
+}  // namespace
 
 v1::RunSummary summary_of(const v1::RunReport& r) {
   v1::RunSummary s;
@@ -32,9 +43,7 @@ v1::RunSummary summary_of(const v1::RunReport& r) {
     s.set_flow_rate_sem_beads_per_s(flow.sem_beads_per_s());
     s.set_flow_rate_mass_g_per_s(flow.mass_g_per_s());
   }
-  std::vector<double> rates;
-  for (const auto& b : flow.blocks()) rates.push_back(b.rate_beads_per_s());
-  if (const auto drift = measure::flow_rate_drift(rates)) {
+  if (const auto drift = measure::flow_rate_drift(block_rates_of(flow))) {
     s.set_flow_rate_drift(drift->relative);
     s.set_flow_rate_drift_error(drift->relative_error);
     s.set_steady_flow(measure::is_steady(*drift));
@@ -50,11 +59,8 @@ v1::RunSummary summary_of(const v1::RunReport& r) {
 
 void take_flow_rate_error(v1::RunReport& report) {
   if (report.flow_rate().blocks_size() < 2) return;
-  std::vector<double> block_rates_beads_per_s;
-  for (const auto& b : report.flow_rate().blocks()) {
-    block_rates_beads_per_s.push_back(b.rate_beads_per_s());
-  }
-  report.mutable_flow_rate()->set_sem_beads_per_s(measure::flow_rate_sem(block_rates_beads_per_s));
+  report.mutable_flow_rate()->set_sem_beads_per_s(
+      measure::flow_rate_sem(block_rates_of(report.flow_rate())));
 }
 
 namespace {
