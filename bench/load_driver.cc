@@ -101,9 +101,11 @@ class Load {
     for (auto& t : threads) t.join();
     for (auto& [method, st] : stats_) {
       std::sort(st.ms.begin(), st.ms.end());
-      auto pct = [&](double p) {
-        return st.ms.empty() ? 0.0
-                             : st.ms[std::min(st.ms.size() - 1, std::size_t(p * st.ms.size()))];
+      // The latencies by name, not the structured binding: C++20 lets a lambda capture a binding,
+      // clang 14 does not yet.
+      const std::vector<double>& ms = st.ms;
+      auto pct = [&ms](double p) {
+        return ms.empty() ? 0.0 : ms[std::min(ms.size() - 1, std::size_t(p * ms.size()))];
       };
       std::string errors;
       for (const auto& [code, n] : st.errors)

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that siloflow's build, tests and tools need; `--test` adds those
-# only the test suite uses (clang's libFuzzer, systemd-analyze for the units, Chromium and
+# only the test suite uses (clang's runtime for libFuzzer, systemd-analyze for the units, Chromium and
 # Selenium for the web view's browser test, a single-node Slurm for the workers' array).
 # Idempotent: when everything is already there it prints nothing and does not touch apt.
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake ninja-build pkgconf
+  build-essential clang cmake ninja-build pkgconf
   libeigen3-dev libboost-math-dev
   libgrpc++-dev libgrpc-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libsqlite3-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
@@ -15,7 +15,7 @@ PACKAGES=(
   python3 python3-grpcio python3-protobuf python3-pandas python3-ase
 )
 if [ "${1:-}" = "--test" ]; then
-  PACKAGES+=(clang libclang-rt-14-dev systemd chromium chromium-driver python3-selenium
+  PACKAGES+=(libclang-rt-14-dev systemd chromium chromium-driver python3-selenium
     slurm-wlm munge iproute2)
 fi
 

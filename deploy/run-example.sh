@@ -5,6 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+# clang: its kernels run 3-4 % faster than GCC 12's, to the same bits (bench/RESULTS.md).
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ >/dev/null
 cmake --build build -j "$(nproc 2>/dev/null || echo 2)" --target siloflow
 exec ./build/client/siloflow run --width 8cm --radius 0.75cm --beads 2000 --reinject --blocks 16 "$@"

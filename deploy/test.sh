@@ -10,7 +10,9 @@ bash deploy/systemd/check-units.sh
 
 jobs=$(nproc 2>/dev/null || echo 2)
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+# The release tree with clang, as deploy/run-example.sh builds it; the sanitizer trees below with
+# GCC, so that both compilers' warnings (errors here) see the code.
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ >/dev/null
 cmake --build build -j "$jobs"
 # Unit tests side by side; the physics tests one at a time (each uses two threads).
 ctest --test-dir build -L unit -j "$jobs" --output-on-failure
@@ -25,8 +27,8 @@ ctest --test-dir build -L slurm --output-on-failure
 
 # -O1, as the sanitizers' own documentation advises, asserts kept (the Debug configuration): at
 # -O0 the engine's tests made the unit stage three times as long (tests/RELIABILITY.md).
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
-  -DSILOFLOW_SANITIZE=ON -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
+cmake -S . -B build-asan -G Ninja -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DSILOFLOW_SANITIZE=ON -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
 cmake --build build-asan -j "$jobs" --target unit_tests siloflow
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan -L unit -j "$jobs" --output-on-failure
@@ -47,8 +49,8 @@ SILOFLOWD="$PWD/build-asan/server/siloflowd" SILOFLOW_CLI="$PWD/build-asan/clien
 tsan_probe=$(mktemp -d)
 printf 'int main() { return 0; }\n' >"$tsan_probe/p.cc"
 if g++ -fsanitize=thread "$tsan_probe/p.cc" -o "$tsan_probe/p" && "$tsan_probe/p"; then
-  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSILOFLOW_TSAN=ON \
-    -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
+  cmake -S . -B build-tsan -G Ninja -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DSILOFLOW_TSAN=ON -DSILOFLOW_BUILD_BENCH=OFF >/dev/null
   cmake --build build-tsan -j "$jobs" --target thread_tests
   TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/thread_tests
 else
