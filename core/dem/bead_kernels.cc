@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstring>
 #include <initializer_list>
+#include <limits>
 #include <type_traits>
 
 #include "core/dem/contact_law.h"
@@ -279,18 +280,23 @@ struct PairSum {
   Lanes force{}, torque{};
 };
 
-[[gnu::always_inline]] inline void add_incidence(PairSum& sum, const PairLoad* load,
+// One entry of the incidence table (force_kernels.h) added to its bead's sums. The partner's force
+// is the owner's, negated: the entry broadcast to every 32-bit lane has kPartner in the top bit of
+// each double, and masked to that bit it flips the signs. No shift or scalar decode: six
+// instructions an entry where the entry as slot and low bit took nine (bench/RESULTS.md).
+[[gnu::always_inline]] inline void add_incidence(PairSum& sum, const double* load,
                                                  std::uint32_t entry) {
-  const PairLoad& l = load[entry >> 1];
-  // The partner's force is the owner's, negated: the entry's low bit moved to the sign bits.
-  const simd::Mask sign = simd::Mask{} + static_cast<std::int64_t>(std::uint64_t{entry} << 63);
-  sum.force += reinterpret_cast<Lanes>(reinterpret_cast<simd::Mask>(simd::load(l.force)) ^ sign);
-  sum.torque += simd::load(l.torque);
+  using Words = std::uint32_t __attribute__((vector_size(sizeof(Lanes))));
+  constexpr std::int64_t kSignBit = std::numeric_limits<std::int64_t>::min();
+  const double* l = load + (entry & ~IncidenceTable::kPartner);
+  const simd::Mask sign = reinterpret_cast<simd::Mask>(Words{} + entry) & kSignBit;
+  sum.force += reinterpret_cast<Lanes>(reinterpret_cast<simd::Mask>(simd::load(l)) ^ sign);
+  sum.torque += simd::load(l + offsetof(PairLoad, torque) / sizeof(double));
 }
 
 // What the second half-kick needs besides the beads.
 struct KickInput {
-  const PairLoad* load;
+  const double* load;  // the pair loads (PairLoad), as doubles
   const std::uint32_t* entry;
   std::size_t width;
   double kick_per_force, kick_per_torque, weight;
@@ -416,8 +422,12 @@ constexpr std::size_t kPrefetchAhead = 32;
 
 KickInput kick_input(const Domain& domain, const PairArrays& pairs,
                      const IncidenceTable& incidences, const KickExtras& extras) {
-  return {pairs.load.data(),     incidences.entry.data(), incidences.width,
-          domain.kick_per_force, domain.kick_per_torque,  extras.weight_dyn};
+  return {reinterpret_cast<const double*>(pairs.load.data()),
+          incidences.entry.data(),
+          incidences.width,
+          domain.kick_per_force,
+          domain.kick_per_torque,
+          extras.weight_dyn};
 }
 
 }  // namespace

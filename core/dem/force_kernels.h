@@ -42,12 +42,24 @@ struct PairArrays {
   std::size_t bytes() const;
 };
 
-// Each bead's pairs, `width` entries per bead: 2s for a pair it owns whose load is in slot s,
-// 2s + 1 for one it is the partner of, padded with the zero slot. Fixed-width rows keep the loop
-// that sums them free of data-dependent exits. A row's order is the order of its bead's sum: the
-// owned pairs in pair order, then the partnered ones in pair order (the engine lays the rows
-// out, Simulation::Impl::fill_incidences).
+// Each bead's pairs, `width` entries per bead: for a pair whose load is in slot s, the index of
+// the slot's first double (8s: the kick reads the loads as doubles, so no shift decodes it), with
+// bit 31 set where the bead is the pair's partner (kPartner: broadcast to 32-bit lanes, it is
+// the sign bit of each double, which the kick flips with it); padded with the zero slot.
+// Fixed-width rows keep the loop that sums them free of data-dependent exits. A row's order is
+// the order of its bead's sum: the owned pairs in pair order, then the partnered ones in pair
+// order (the engine lays the rows out, Simulation::Impl::fill_incidences).
 struct IncidenceTable {
+  static constexpr std::uint32_t kPartner = 1u << 31;
+  static constexpr std::size_t kDoublesPerSlot = sizeof(PairLoad) / sizeof(double);
+  // 2^28 slots: some 270 million pairs, where the largest bed the service accepts, 10^7 beads,
+  // lists some 35 million.
+  static constexpr std::size_t kMaxSlots = kPartner / kDoublesPerSlot;
+  static std::uint32_t owned(std::size_t slot) {
+    return static_cast<std::uint32_t>(slot * kDoublesPerSlot);
+  }
+  static std::uint32_t partnered(std::size_t slot) { return owned(slot) | kPartner; }
+
   std::vector<std::uint32_t> entry;
   std::size_t width = 0;
   std::size_t bytes() const { return entry.capacity() * sizeof(std::uint32_t); }

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <optional>
 #include <sstream>
+#include <string>
 
 #include "core/dem/contact_law.h"
 #include "core/dem/kernel_isa.h"
@@ -344,14 +345,14 @@ void Simulation::Impl::fill_incidences(int tid) {
   for (std::size_t i = b; i < e; ++i) {
     counts[i] = 0;
     for (std::size_t p = pair_offset[i]; p < pair_offset[i + 1]; ++p) {
-      entry[i * width + counts[i]++] = 2 * pair_slot[p];
+      entry[i * width + counts[i]++] = IncidenceTable::owned(pair_slot[p]);
     }
   }
   for (const std::uint32_t p : ts.partnered) {
     const std::uint32_t j = pairs.partner[p];
-    entry[j * width + counts[j]++] = 2 * pair_slot[p] + 1;
+    entry[j * width + counts[j]++] = IncidenceTable::partnered(pair_slot[p]);
   }
-  const auto zero = static_cast<std::uint32_t>(2 * (pairs.load.size() - 1));
+  const std::uint32_t zero = IncidenceTable::owned(pairs.load.size() - 1);
   for (std::size_t i = b; i < e; ++i) {
     std::fill(entry + i * width + counts[i], entry + (i + 1) * width, zero);
   }
@@ -784,6 +785,13 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<BeadSta
     : impl_(std::make_unique<Impl>(config, threads)) {
   const auto errors = validate(config);
   if (!errors.empty()) throw std::invalid_argument(errors.front().message());
+  // A bead lists at most some eight neighbours within the skin in one layer, four pairs a bead: a
+  // bound with room that keeps every load slot within the incidence table's reach.
+  constexpr std::size_t kMaxBeads = IncidenceTable::kMaxSlots / 8;
+  if (beads.size() > kMaxBeads) {
+    throw std::invalid_argument("beads: at most " + std::to_string(kMaxBeads) + " beads, not " +
+                                std::to_string(beads.size()));
+  }
   kernel_isa();  // decided here, once, not in the team's threads
   impl_->setup(beads);
 }
