@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages that siloflow's build, tests and tools need; `--test` adds those
-# only the test suite uses (clang's runtime for libFuzzer, systemd-analyze for the units, Chromium and
-# Selenium for the web view's browser test, a single-node Slurm for the workers' array).
+# Installs the Debian 12 packages that siloflow's build, tests and tools need (clang builds the
+# release tree); `--test` adds those only the test suite uses (clang's runtime for libFuzzer,
+# systemd-analyze for the units, Chromium and Selenium for the web view's browser test, a
+# single-node Slurm for the workers' array).
 # Idempotent: when everything is already there it prints nothing and does not touch apt.
 set -euo pipefail
 
