@@ -275,23 +275,28 @@ template <typename T>
   }
 }
 
-// One bead's pair loads, summed in its incidence order, as the rows (force, 0) and (torque, 0).
+// One bead's pair loads, summed in its incidence order: a whole PairLoad, the rows (force, 0) and
+// (torque, 0) side by side, one register under AVX-512.
 struct PairSum {
-  Lanes force{}, torque{};
+  simd::WideLanes load{};
+  Lanes force() const { return simd::low_half(load); }
+  Lanes torque() const { return simd::high_half(load); }
 };
 
 // One entry of the incidence table (force_kernels.h) added to its bead's sums. The partner's force
-// is the owner's, negated: the entry broadcast to every 32-bit lane has kPartner in the top bit of
-// each double, and masked to that bit it flips the signs. No shift or scalar decode: six
-// instructions an entry where the entry as slot and low bit took nine (bench/RESULTS.md).
+// is the owner's, negated, its torque the same: the entry broadcast to every 32-bit lane has
+// kPartner in the top bit of each double, and masked to that bit in the force's lanes it flips
+// their signs. No shift or scalar decode: five instructions an entry under AVX-512 where the entry
+// as slot and low bit took nine (bench/RESULTS.md).
 [[gnu::always_inline]] inline void add_incidence(PairSum& sum, const double* load,
                                                  std::uint32_t entry) {
-  using Words = std::uint32_t __attribute__((vector_size(sizeof(Lanes))));
-  constexpr std::int64_t kSignBit = std::numeric_limits<std::int64_t>::min();
+  using Words = std::uint32_t __attribute__((vector_size(sizeof(simd::WideLanes))));
+  constexpr std::int64_t kSign = std::numeric_limits<std::int64_t>::min();
+  const simd::WideMask force_signs{kSign, kSign, kSign, kSign, 0, 0, 0, 0};
   const double* l = load + (entry & ~IncidenceTable::kPartner);
-  const simd::Mask sign = reinterpret_cast<simd::Mask>(Words{} + entry) & kSignBit;
-  sum.force += reinterpret_cast<Lanes>(reinterpret_cast<simd::Mask>(simd::load(l)) ^ sign);
-  sum.torque += simd::load(l + offsetof(PairLoad, torque) / sizeof(double));
+  const simd::WideMask sign = reinterpret_cast<simd::WideMask>(Words{} + entry) & force_signs;
+  sum.load += reinterpret_cast<simd::WideLanes>(
+      reinterpret_cast<simd::WideMask>(simd::load<simd::WideLanes>(l)) ^ sign);
 }
 
 // What the second half-kick needs besides the beads.
@@ -312,8 +317,8 @@ struct KickInput {
       add_incidence(sum[b], in.load, in.entry[(i + static_cast<std::size_t>(b)) * in.width + k]);
     }
   }
-  const Lanes fr[kLanes] = {sum[0].force, sum[1].force, sum[2].force, sum[3].force};
-  const Lanes tr[kLanes] = {sum[0].torque, sum[1].torque, sum[2].torque, sum[3].torque};
+  const Lanes fr[kLanes] = {sum[0].force(), sum[1].force(), sum[2].force(), sum[3].force()};
+  const Lanes tr[kLanes] = {sum[0].torque(), sum[1].torque(), sum[2].torque(), sum[3].torque()};
   Lanes fc[kLanes], tc[kLanes];
   simd::transpose(fr, fc);
   simd::transpose(tr, tc);
@@ -333,8 +338,8 @@ template <typename T>
     PairSum sum;
     for (std::size_t k = 0; k < in.width; ++k)
       add_incidence(sum, in.load, in.entry[i * in.width + k]);
-    pf = {sum.force[0], sum.force[1], sum.force[2]};
-    pt = {sum.torque[0], sum.torque[1], sum.torque[2]};
+    pf = {sum.load[0], sum.load[1], sum.load[2]};
+    pt = {sum.load[4], sum.load[5], sum.load[6]};
   } else {
     pair_sums(in, i, pf, pt);
   }
