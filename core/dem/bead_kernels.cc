@@ -279,8 +279,8 @@ template <typename T>
 // (torque, 0) side by side, one register under AVX-512.
 struct PairSum {
   simd::WideLanes load{};
-  Lanes force() const { return simd::low_half(load); }
-  Lanes torque() const { return simd::high_half(load); }
+  [[gnu::always_inline]] Lanes force() const { return simd::low_half(load); }
+  [[gnu::always_inline]] Lanes torque() const { return simd::high_half(load); }
 };
 
 // One entry of the incidence table (force_kernels.h) added to its bead's sums. The partner's force
@@ -307,8 +307,8 @@ struct KickInput {
   double kick_per_force, kick_per_torque, weight;
 };
 
-// Four consecutive beads' pair sums side by side (eight independent chains of additions), as
-// lanes.
+// Four consecutive beads' pair sums side by side (four independent chains of additions, one
+// register each under AVX-512), as lanes.
 [[gnu::always_inline]] inline void pair_sums(const KickInput& in, std::size_t i, Vec3T<Lanes>& f,
                                              Vec3T<Lanes>& t) {
   PairSum sum[kLanes];
