@@ -6,6 +6,7 @@ include(GoogleTest)
 add_executable(unit_tests
   unit/collision_test.cc
   unit/pair_kernel_test.cc
+  unit/pair_sum_test.cc
   unit/kernel_sets_test.cc
   unit/incline_test.cc
   unit/plate_and_edge_test.cc
@@ -52,7 +53,7 @@ set_tests_properties(kernel_objects_define_no_weak_symbol PROPERTIES LABELS unit
 # The threaded tests alone, for the ThreadSanitizer build (deploy/test.sh): the engine's team of
 # threads (1 and 2 threads bitwise the same, checkpoints), the server's store thread with its
 # scheduler, its read pool beside the writer, the web view's event streams. Not built by default, as
-# unit_tests holds the same files; the TSan tree then compiles 5 test files, not 22, and no CLI.
+# unit_tests holds the same files; the TSan tree then compiles 5 test files, not 26, and no CLI.
 add_executable(thread_tests EXCLUDE_FROM_ALL
   unit/determinism_test.cc
   unit/checkpoint_test.cc
