@@ -1,13 +1,16 @@
 // The second half-kick's pair sums (core/dem/force_kernels.h): each bead adds the loads its
 // incidence row names, the force negated where it is the pair's partner and the torque as it is
-// (equal spheres), in the row's order. Five beads: one block of four lanes and the scalar tail.
+// (equal spheres), in the row's order. Five beads: one block of four lanes and the scalar tail;
+// every instruction set's kernel the CPU runs.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/dem/force_kernels.h"
+#include "core/dem/kernel_isa.h"
 #include "core/dem/material.h"
 
 namespace siloflow {
@@ -60,13 +63,18 @@ struct KickCase {
   double tz(std::size_t i) const { return arrays[11][i]; }
 };
 
-TEST(PairSum, PartnersTakeTheForceNegatedAndTheTorqueAsItIs) {
+using Kick = dem::DriftOutcome (*)(const dem::ContactConstants&, double, const dem::Domain&,
+                                   const dem::BeadArrays&, const dem::PairArrays&,
+                                   const IncidenceTable&, const dem::KickExtras&, std::size_t,
+                                   std::size_t, const dem::Watch&);
+
+void expect_pair_sums(Kick kick) {
   KickCase k;
   const dem::ContactConstants c = dem::derive_contact_constants(dem::BeadMaterial{});
   const dem::Domain domain{10.0, KickCase::kGapCm, 10.0, 0.0, 0.0};
   const dem::KickExtras extras{nullptr, nullptr, 0, 0.0};  // no walls, no weight
-  dem::second_half_kick(c, 1e-6, domain, k.beads(), k.pairs, k.incidences, extras, 0,
-                        KickCase::kBeads, dem::Watch{nullptr, 0, nullptr});
+  kick(c, 1e-6, domain, k.beads(), k.pairs, k.incidences, extras, 0, KickCase::kBeads,
+       dem::Watch{nullptr, 0, nullptr});
   // Small integers: every sum is exact, so equality is the test.
   for (const std::size_t i : {std::size_t{1}, std::size_t{4}}) {
     SCOPED_TRACE(i);
@@ -84,6 +92,27 @@ TEST(PairSum, PartnersTakeTheForceNegatedAndTheTorqueAsItIs) {
     SCOPED_TRACE(i);
     EXPECT_EQ(k.fx(i), 0.0);
     EXPECT_EQ(k.ty(i), 0.0);
+  }
+}
+
+TEST(PairSum, PartnersTakeTheForceNegatedAndTheTorqueAsItIs) {
+  using dem::KernelIsa;
+  struct Form {
+    std::string name;
+    KernelIsa isa;
+    Kick kick;
+  };
+  const std::vector<Form> forms = {
+    {"baseline", KernelIsa::kBaseline, &dem::second_half_kick<KernelIsa::kBaseline>},
+#if SILOFLOW_KERNELS_PER_ISA
+    {"AVX2", KernelIsa::kAvx2, &dem::second_half_kick<KernelIsa::kAvx2>},
+    {"AVX-512", KernelIsa::kAvx512, &dem::second_half_kick<KernelIsa::kAvx512>},
+#endif
+  };
+  for (const Form& form : forms) {
+    if (static_cast<int>(form.isa) > static_cast<int>(dem::kernel_isa())) continue;  // not here
+    SCOPED_TRACE(form.name);
+    expect_pair_sums(form.kick);
   }
 }
 
