@@ -13,6 +13,7 @@
 #include "core/dem/force_kernels.h"
 #include "core/dem/kernel_isa.h"
 #include "core/dem/material.h"
+#include "tests/unit/kernel_isas.h"
 
 namespace siloflow {
 namespace {
@@ -99,28 +100,16 @@ TEST(PairKernel, FourAndEightLanesGiveBitwiseTheSameContacts) {
 
 TEST(PairKernel, EveryInstructionSetGivesBitwiseTheSameContacts) {
   using dem::KernelIsa;
-  struct Form {
-    std::string name;
-    KernelIsa isa;
-    Kernel kernel;
-  };
-  std::vector<Form> forms = {
-    {"baseline, eight lanes", KernelIsa::kBaseline,
-     &dem::pair_forces_eight_lanes<KernelIsa::kBaseline>},
-#if SILOFLOW_KERNELS_PER_ISA
-    {"AVX2, four lanes", KernelIsa::kAvx2, &dem::pair_forces_four_lanes<KernelIsa::kAvx2>},
-    {"AVX2, eight lanes", KernelIsa::kAvx2, &dem::pair_forces_eight_lanes<KernelIsa::kAvx2>},
-    {"AVX-512, four lanes", KernelIsa::kAvx512, &dem::pair_forces_four_lanes<KernelIsa::kAvx512>},
-    {"AVX-512, eight lanes", KernelIsa::kAvx512, &dem::pair_forces_eight_lanes<KernelIsa::kAvx512>},
-#endif
-  };
   const PairRun baseline(&dem::pair_forces_four_lanes<KernelIsa::kBaseline>, kPairs);
-  int compared = 0;
-  for (const Form& form : forms) {
-    if (static_cast<int>(form.isa) > static_cast<int>(dem::kernel_isa())) continue;  // not here
-    expect_same_contacts(baseline, PairRun(form.kernel, kPairs), form.name);
-    ++compared;
-  }
+  const int compared = testing::for_each_kernel_isa([&](auto isa, const std::string& name) {
+    constexpr KernelIsa set = decltype(isa)::value;
+    if (set != KernelIsa::kBaseline) {  // the baseline's four lanes are the reference
+      expect_same_contacts(baseline, PairRun(&dem::pair_forces_four_lanes<set>, kPairs),
+                           name + ", four lanes");
+    }
+    expect_same_contacts(baseline, PairRun(&dem::pair_forces_eight_lanes<set>, kPairs),
+                         name + ", eight lanes");
+  });
   EXPECT_GE(compared, 1);
 }
 

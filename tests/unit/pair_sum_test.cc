@@ -6,12 +6,12 @@
 
 #include <array>
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "core/dem/force_kernels.h"
 #include "core/dem/kernel_isa.h"
 #include "core/dem/material.h"
+#include "tests/unit/kernel_isas.h"
 
 namespace siloflow {
 namespace {
@@ -96,24 +96,11 @@ void expect_pair_sums(Kick kick) {
 }
 
 TEST(PairSum, PartnersTakeTheForceNegatedAndTheTorqueAsItIs) {
-  using dem::KernelIsa;
-  struct Form {
-    std::string name;
-    KernelIsa isa;
-    Kick kick;
-  };
-  const std::vector<Form> forms = {
-    {"baseline", KernelIsa::kBaseline, &dem::second_half_kick<KernelIsa::kBaseline>},
-#if SILOFLOW_KERNELS_PER_ISA
-    {"AVX2", KernelIsa::kAvx2, &dem::second_half_kick<KernelIsa::kAvx2>},
-    {"AVX-512", KernelIsa::kAvx512, &dem::second_half_kick<KernelIsa::kAvx512>},
-#endif
-  };
-  for (const Form& form : forms) {
-    if (static_cast<int>(form.isa) > static_cast<int>(dem::kernel_isa())) continue;  // not here
-    SCOPED_TRACE(form.name);
-    expect_pair_sums(form.kick);
-  }
+  const int ran = testing::for_each_kernel_isa([](auto isa, const char* name) {
+    SCOPED_TRACE(name);
+    expect_pair_sums(&dem::second_half_kick<decltype(isa)::value>);
+  });
+  EXPECT_GE(ran, 1);
 }
 
 }  // namespace
