@@ -51,6 +51,11 @@ KernelIsa detect_kernel_isa() {
   return static_cast<int>(cap) < static_cast<int>(cpu) ? cap : cpu;
 }
 
+// The pair kernel's blocks are eight pairs where the units are 512 bits wide (simd.h).
+constexpr bool eight_lanes_for(KernelIsa isa) {
+  return isa == KernelIsa::kAvx512;
+}
+
 // call(set) with kernel_isa() as a compile-time constant: the kernels' forms for the other sets
 // are only named where the build made them.
 template <KernelIsa I>
@@ -94,14 +99,14 @@ double pair_forces_eight_lanes(const ContactConstants& c, double dt, const Motio
 }
 
 bool pair_kernel_has_eight_lanes() {
-  return kernel_isa() == KernelIsa::kAvx512;
+  return eight_lanes_for(kernel_isa());
 }
 
 double pair_forces(const ContactConstants& c, double dt, const MotionState* motion,
                    PairArrays& pairs, std::size_t first, std::size_t last, PairLoad* load) {
   return with_kernel_isa([&](auto isa) {
-    if constexpr (decltype(isa)::value == KernelIsa::kAvx512) {
-      return pair_forces_eight_lanes<KernelIsa::kAvx512>(c, dt, motion, pairs, first, last, load);
+    if constexpr (eight_lanes_for(decltype(isa)::value)) {
+      return pair_forces_eight_lanes<decltype(isa)::value>(c, dt, motion, pairs, first, last, load);
     } else {
       return pair_forces_four_lanes<decltype(isa)::value>(c, dt, motion, pairs, first, last, load);
     }
