@@ -117,7 +117,7 @@ template <typename T>
 }
 template <typename T>
 struct DriftAccumulator {
-  T max_displacement2{}, max_overlap{};
+  T max_displacement2{}, max_speed2{}, max_overlap{};
   Vec3T<T> plate_load{};
 };
 
@@ -171,6 +171,7 @@ template <typename T>
   store_motion(a.motion + i, r, pv, pw);
   const T dx = r.x - load_at<T>(a.x0 + i), dz = r.z - load_at<T>(a.z0 + i);
   acc.max_displacement2 = max_of(acc.max_displacement2, dx * dx + dz * dz);
+  acc.max_speed2 = max_of(acc.max_speed2, v.x * v.x + v.z * v.z);
   // Written so that NaN fails it.
   const auto inside = and_masks(and_masks(abs_of(r.x) <= dom.x_limit_cm, r.y >= 0.0),
                                 and_masks(r.y <= dom.gap_cm, r.z <= dom.top_cm));
@@ -260,6 +261,7 @@ template <typename T>
 [[gnu::always_inline]] inline void reduce_into(DriftOutcome& out,
                                                const DriftAccumulator<double>& a) {
   out.max_displacement2 = std::max(out.max_displacement2, a.max_displacement2);
+  out.max_speed2 = std::max(out.max_speed2, a.max_speed2);
   out.max_overlap = std::max(out.max_overlap, a.max_overlap);
   out.plate_load[0] += a.plate_load.x;
   out.plate_load[1] += a.plate_load.y;
@@ -270,6 +272,7 @@ template <typename T>
   for (int k = 0; k < kLanes; ++k) {
     reduce_into(
         out, DriftAccumulator<double>{a.max_displacement2[k],
+                                      a.max_speed2[k],
                                       a.max_overlap[k],
                                       {a.plate_load.x[k], a.plate_load.y[k], a.plate_load.z[k]}});
   }

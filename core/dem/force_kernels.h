@@ -112,10 +112,11 @@ struct CrossingCandidate {
 // (kernel_isa.h). Crossings are rare, so the call costs nothing that shows.
 void append_crossing(std::vector<CrossingCandidate>& crossings, const CrossingCandidate& crossing);
 
-// What the drift found: the largest displacement since the last rebuild and the first bead out of
-// the domain; and what the plate contacts found.
+// What the drift found: the largest displacement since the last rebuild, the largest speed it
+// moved a bead at, and the first bead out of the domain; and what the plate contacts found.
 struct DriftOutcome {
   double max_displacement2 = 0.0;            // since the last rebuild, cm²
+  double max_speed2 = 0.0;                   // in the x–z plane, cm²/s²
   double max_overlap = 0.0;                  // with the plates, cm
   std::optional<std::size_t> first_outside;  // the first bead out of the domain or not finite
   std::array<double, 3> plate_load{};        // force on the plates, dyn

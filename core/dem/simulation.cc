@@ -26,6 +26,11 @@ void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
   skin_cm = config.numerics.skin_over_d * d;
   cutoff2 = (d + skin_cm) * (d + skin_cm);
   removal_z = -config.numerics.removal_depth_over_d * d;
+  // The most a bead can gain in speed over a step while the run is valid: nine contacts (six
+  // beads around it in the layer, a plate and two walls) at the overlap bound, each counted at
+  // twice its spring's force for the dashpot and the friction, and the weight (Impl::lagged_flags).
+  max_acceleration_cm_s2 =
+      9.0 * 2.0 * c.kn_g_s2 * config.numerics.max_overlap_over_d * d / c.mass_g + kGravity_cm_s2;
   x_limit = 0.5 * config.silo.width_cm + c.radius_cm;
   double top = hopper_height_cm(config.silo);
   for (const auto& b : beads) top = std::max(top, b.z);
@@ -118,53 +123,61 @@ void Simulation::Impl::integrate_first(int tid, std::int64_t step_now) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
   const DriftOutcome out =
       drift(dt, drift_domain(), bead_arrays(), begin(tid), end(tid), ts.candidates);
-  start_bookkeeping(tid, out, step_now);
+  start_bookkeeping(tid, out, step_now, 0.0);
 }
 
 // The pairs, walls and plates of the step now, its second half-kick and, when there is a next step,
 // its first half, chunk by chunk: a chunk's pair loads are summed while they are still in cache,
 // and their ring of slots is reused by the chunks after, so that they never travel to memory. A
 // chunk can be finished as soon as its pairs are, since a bead's pairs are the ones it owns and the
-// ones owned by beads before it. The head of a thread's range (the beads that are partners of
-// earlier threads' pairs) is finished last, once those pairs are done; its own pairs come first,
-// before any bead they reach has moved on. The tail's pairs (those that reach into later threads'
-// heads) come next, and the thread says so: the later threads then finish their heads without
-// waiting at a barrier for this thread's whole sweep, and this thread does not wait for theirs.
+// ones owned by beads before it.
+// Where threads meet, nothing waits for a whole sweep. The head of a thread's range (the beads that
+// are partners of earlier threads' pairs) and its tail (the beads whose pairs reach later threads'
+// heads) have their pairs done first, and the thread says so; it then waits for the earlier
+// threads' tails, finishes its head and says so, and goes on through the rest of its beads. A
+// thread's next sweep begins once the later threads have finished their heads of this one: their
+// beads have moved, and their kicks have read its tail's loads. So a thread is at most one sweep
+// ahead of the next, and a slow stretch of one thread is taken up by that slack, where a barrier at
+// every step made the other wait (bench/RESULTS.md).
 void Simulation::Impl::sweep(int tid, std::optional<std::int64_t> next_step) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  const auto t = static_cast<std::size_t>(tid);
+  const auto t = static_cast<std::size_t>(tid), nt = scratch.size();
   const std::size_t b = begin(tid), h = head_end[t], tail = tail_begin[t], e = end(tid);
-  const std::uint64_t started = tick_count();
   const bool drift = next_step.has_value();
   watch_crossings(tid);
-  ts.candidates.clear();
   ts.wall_force.fill(Vec3{});
   double max_overlap = 0.0;
   DriftOutcome out;
+  const std::uint64_t started = tick_count();
+  for (std::size_t later = t + 1; later < nt; ++later) heads_done[later].wait_for(ts.sweeps);
+  std::uint64_t waits = tick_count() - started;
+  ++ts.sweeps;
   pair_loads(tid, b, h, max_overlap);
   pair_loads(tid, tail, e, max_overlap);
-  tails_done[t].raise(++ts.sweeps);
+  tails_done[t].raise(ts.sweeps);
+  const std::uint64_t waited = tick_count();
+  for (std::size_t earlier = 0; earlier < t; ++earlier) tails_done[earlier].wait_for(ts.sweeps);
+  waits += tick_count() - waited;
+  max_overlap = std::max(max_overlap, wall_forces(ts, b, h));
+  finish_range(ts, b, h, drift, out);
+  heads_done[t].raise(ts.sweeps);
   for (std::size_t c0 = h; c0 < e; c0 += kSweepChunk) {
     const std::size_t c1 = std::min(c0 + kSweepChunk, e);
     if (c0 < tail) pair_loads(tid, c0, std::min(c1, tail), max_overlap);
     max_overlap = std::max(max_overlap, wall_forces(ts, c0, c1));
     finish_range(ts, c0, c1, drift, out);
   }
-  const std::uint64_t waited = tick_count();
-  for (std::size_t earlier = 0; earlier < t; ++earlier) tails_done[earlier].wait_for(ts.sweeps);
-  const std::uint64_t resumed = tick_count();
-  max_overlap = std::max(max_overlap, wall_forces(ts, b, h));
-  finish_range(ts, b, h, drift, out);
   ts.wall_force[kWallKindCount] = {out.plate_load[0], out.plate_load[1], out.plate_load[2]};
-  ts.max_overlap = std::max(max_overlap, out.max_overlap);
+  max_overlap = std::max(max_overlap, out.max_overlap);
+  ts.max_overlap = std::max(ts.max_overlap, max_overlap);
   complete_crossings(tid);
-  ts.busy_ticks += (waited - started) + (tick_count() - resumed);
+  ts.busy_ticks += (tick_count() - started) - waits;
   if (!drift) return;
-  // The head's crossings were found last: back to bead order.
+  // The head's crossings were found first: back to bead order.
   std::sort(
       ts.candidates.begin(), ts.candidates.end(),
       [](const CrossingCandidate& p, const CrossingCandidate& q) { return p.index < q.index; });
-  start_bookkeeping(tid, out, *next_step);
+  start_bookkeeping(tid, out, *next_step, max_overlap);
 }
 
 // The pairs owned by beads [first, last) through the lane kernel, in runs of consecutive slots:
@@ -202,6 +215,7 @@ void Simulation::Impl::finish_range(ThreadScratch& ts, std::size_t first, std::s
             : second_half_kick(c, dt, drift_domain(), bead_arrays(), pairs, incidences, extras,
                                first, last, watch);
   out.max_displacement2 = std::max(out.max_displacement2, part.max_displacement2);
+  out.max_speed2 = std::max(out.max_speed2, part.max_speed2);
   out.max_overlap = std::max(out.max_overlap, part.max_overlap);
   for (std::size_t k = 0; k < 3; ++k) out.plate_load[k] += part.plate_load[k];
   if (part.first_outside && (!out.first_outside || *part.first_outside < *out.first_outside)) {
@@ -358,18 +372,26 @@ void Simulation::Impl::fill_incidences(int tid) {
   }
 }
 
-// What the first half of a step found: the flags every thread reads after the barrier, and the
-// beads that crossed the exit line, to complete at the end of the step.
-void Simulation::Impl::start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now) {
-  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  ts.max_displacement2 = out.max_displacement2;
-  ts.bad_index = out.first_outside ? static_cast<std::uint32_t>(*out.first_outside) : kNone;
+// What the first half of a step found: its report, for every thread to read before a later sweep,
+// and the beads that crossed the exit line, to complete at the end of the step. A crossing's
+// sequence is its bead's place in the step now: the crossings of a step come out in bead order
+// whichever thread found them.
+void Simulation::Impl::start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now,
+                                         double sweep_overlap) {
+  const auto t = static_cast<std::size_t>(tid);
+  ThreadScratch& ts = scratch[t];
+  if (out.first_outside && ts.bad_index == kNone) {
+    ts.bad_index = static_cast<std::uint32_t>(*out.first_outside);
+  }
+  ts.reports[ts.drifts % kReportRing] = {out.max_displacement2, out.max_speed2, sweep_overlap,
+                                         out.first_outside.has_value()};
+  reported[t].raise(++ts.drifts);
   ts.pending.clear();
   const double t_now = static_cast<double>(step_now) * dt;
   for (const CrossingCandidate& k : ts.candidates) {
     crossed[k.index] = 1;
     ts.pending.push_back(
-        {k.index, step_now, 0, id[k.index], t_now, k.x_old, k.z_old, k.vx_old, k.vz_old});
+        {k.index, step_now, k.index, id[k.index], t_now, k.x_old, k.z_old, k.vx_old, k.vz_old});
   }
   ts.candidates.clear();
 }
@@ -433,19 +455,13 @@ double Simulation::Impl::wall_forces(ThreadScratch& ts, std::size_t b, std::size
   return max_overlap;
 }
 
-// This thread's beads among the step's crossings, in bead order (a rebuild renumbers them).
+// The crossings this thread found in its last drift, to complete in this sweep.
 void Simulation::Impl::watch_crossings(int tid) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  const std::size_t b = begin(tid), e = end(tid);
-  ts.pending_seen = !pending.empty();
-  ts.watch_pending.clear();
-  for (std::uint32_t q = 0; q < pending.size(); ++q) {
-    if (pending[q].index >= b && pending[q].index < e) ts.watch_pending.push_back(q);
-  }
-  std::sort(ts.watch_pending.begin(), ts.watch_pending.end(),
-            [&](std::uint32_t p, std::uint32_t q) { return pending[p].index < pending[q].index; });
+  ts.watching.swap(ts.pending);
+  ts.pending.clear();
   ts.watch_bead.clear();
-  for (const std::uint32_t q : ts.watch_pending) ts.watch_bead.push_back(pending[q].index);
+  for (const PendingCrossing& pc : ts.watching) ts.watch_bead.push_back(pc.index);
   ts.watched.resize(ts.watch_bead.size());
 }
 
@@ -453,8 +469,8 @@ void Simulation::Impl::watch_crossings(int tid) {
 // position there (exact for free fall).
 void Simulation::Impl::complete_crossings(int tid) {
   ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
-  for (std::size_t k = 0; k < ts.watch_pending.size(); ++k) {
-    const PendingCrossing& pc = pending[ts.watch_pending[k]];
+  for (std::size_t k = 0; k < ts.watching.size(); ++k) {
+    const PendingCrossing& pc = ts.watching[k];
     const StepEnd& end = ts.watched[k];
     const double az = (end.vz - pc.vz_old) / dt, ax = (end.vx - pc.vx_old) / dt;
     double tau = -1.0;
@@ -478,46 +494,46 @@ void Simulation::Impl::complete_crossings(int tid) {
   }
 }
 
-void Simulation::Impl::reduce_step_flags() {
+// Every thread's report of the drift before its last, waited for: a step is decided by the
+// positions one drift back, so that no thread waits at a barrier for the others' last drift. The
+// list is out of date where a bead may now be half the skin from where it was listed: the report's
+// displacement, and one more drift at its largest speed with a step's worth of the largest
+// acceleration a valid run allows. A run has failed where a bead left the domain or an overlap
+// exceeded its bound. Every thread reads the same reports and so takes the same branch.
+Simulation::Impl::StepFlags Simulation::Impl::lagged_flags(int tid) {
+  const std::uint64_t drifts = scratch[static_cast<std::size_t>(tid)].drifts;
   StepFlags f;
-  const double bound = config.numerics.max_overlap_over_d * c.diameter_cm;
-  for (const ThreadScratch& ts : scratch) {
-    f.overlap_exceeded = f.overlap_exceeded || ts.max_overlap > bound;
-    f.bead_failed = f.bead_failed || ts.bad_index != kNone;
-    f.crossings = f.crossings || !ts.pending.empty();
-    f.max_displacement2 = std::max(f.max_displacement2, ts.max_displacement2);
+  if (drifts < 2) return f;
+  const std::uint64_t lagged = drifts - 2;
+  DriftReport r;
+  for (std::size_t t = 0; t < scratch.size(); ++t) {
+    reported[t].wait_for(lagged + 1);
+    const DriftReport& q = scratch[t].reports[lagged % kReportRing];
+    r.max_displacement2 = std::max(r.max_displacement2, q.max_displacement2);
+    r.max_speed2 = std::max(r.max_speed2, q.max_speed2);
+    r.max_overlap = std::max(r.max_overlap, q.max_overlap);
+    r.bead_failed = r.bead_failed || q.bead_failed;
   }
-  step_flags = f;
+  f.run_failed =
+      r.bead_failed || r.max_overlap > config.numerics.max_overlap_over_d * c.diameter_cm;
+  const double listed = static_cast<std::int64_t>(lagged) > list_drift
+                            ? std::sqrt(r.max_displacement2)
+                            : 0.0;  // those positions were the list's
+  const double reach = listed + dt * (std::sqrt(r.max_speed2) + dt * max_acceleration_cm_s2);
+  f.list_outdated = reach > 0.5 * skin_cm;
+  return f;
 }
 
 void Simulation::Impl::body(int tid, std::int64_t steps) {
-  const double trigger2 = 0.25 * skin_cm * skin_cm;
   const std::int64_t first_step = step;
   if (tid == 0) steps_done = 0;
   // Each sweep over the beads but the last finishes one step and starts the next.
   integrate_first(tid, first_step);
+  team.barrier();  // every bead has moved before a thread's pairs read it
   for (std::int64_t s = 0; s < steps; ++s) {
-    team.barrier([this] { reduce_step_flags(); });
-    // Every thread reads the same flags and so takes the same branch. The last sweep's overlap
-    // came before its drift.
-    const StepFlags flags = step_flags;
-    if ((s > 0 && flags.overlap_exceeded) || flags.bead_failed) return;
-    // Thread 0 gathers the step's crossings into `pending`, which every thread reads first
-    // thing in its sweep: a barrier in between whenever the list changes (a thread's crossings
-    // to add, or last step's to clear). Few steps have a crossing, so few pay for it.
-    if (scratch[static_cast<std::size_t>(tid)].pending_seen || flags.crossings) {
-      if (tid == 0) {
-        pending.clear();
-        for (auto& ts : scratch) {
-          for (auto& pc : ts.pending) {
-            pc.sequence = static_cast<std::uint32_t>(pending.size());
-            pending.push_back(pc);
-          }
-        }
-      }
-      team.barrier();
-    }
-    if (rebuild_needed || flags.max_displacement2 > trigger2) rebuild(tid);
+    const StepFlags flags = lagged_flags(tid);
+    if (flags.run_failed) return;
+    if ((rebuild_needed || flags.list_outdated) && !rebuild(tid)) return;
     const bool last = s + 1 == steps;
     sweep(tid, last ? std::optional<std::int64_t>{} : first_step + s + 1);
     if (tid == 0) steps_done = s + 1;
@@ -526,8 +542,12 @@ void Simulation::Impl::body(int tid, std::int64_t steps) {
 
 // --- the neighbour list ----------------------------------------------------------------------
 
-void Simulation::Impl::rebuild(int tid) {
-  team.barrier();  // everyone has read rebuild_needed and the displacement flags
+bool Simulation::Impl::rebuild(int tid) {
+  team.barrier();  // every sweep is done, and everyone has read rebuild_needed
+  // A bead that left the domain or is not finite in the last drift has no cell: the run stops.
+  for (const ThreadScratch& ts : scratch) {
+    if (ts.bad_index != kNone) return false;
+  }
   const std::size_t n_old = n;
   if (tid == 0) {
     rebuild_sort();
@@ -540,6 +560,7 @@ void Simulation::Impl::rebuild(int tid) {
     counts.resize(n);
   }
   team.barrier();
+  take_pending(tid);
   rebuild_count(tid);
   team.barrier();
   if (tid == 0) {
@@ -555,9 +576,24 @@ void Simulation::Impl::rebuild(int tid) {
   if (tid == 0) {
     rebuild_needed = false;
     walls_changed = false;
+    list_drift = static_cast<std::int64_t>(scratch[0].drifts) - 1;
     ++rebuilds;
   }
   team.barrier();
+  return true;
+}
+
+// This thread's crossings to complete, from every thread's as a rebuild gathered and renumbered
+// them, in bead order.
+void Simulation::Impl::take_pending(int tid) {
+  ThreadScratch& ts = scratch[static_cast<std::size_t>(tid)];
+  const std::size_t b = begin(tid), e = end(tid);
+  ts.pending.clear();
+  for (const PendingCrossing& pc : pending) {
+    if (pc.index >= b && pc.index < e) ts.pending.push_back(pc);
+  }
+  std::sort(ts.pending.begin(), ts.pending.end(),
+            [](const PendingCrossing& p, const PendingCrossing& q) { return p.index < q.index; });
 }
 
 void Simulation::Impl::rebuild_sort() {
@@ -612,6 +648,9 @@ void Simulation::Impl::rebuild_sort() {
     order[k] = static_cast<std::uint32_t>(i);
     old_to_new[i] = k;
   }
+  pending.clear();
+  for (const ThreadScratch& ts : scratch)
+    pending.insert(pending.end(), ts.pending.begin(), ts.pending.end());
   for (PendingCrossing& pc : pending) pc.index = old_to_new[pc.index];
 }
 
@@ -819,7 +858,11 @@ bool Simulation::orifice_open() const {
 void Simulation::advance(std::int64_t steps) {
   Impl& s = *impl_;
   if (steps <= 0) return;
-  for (auto& ts : s.scratch) ts.finished.clear();
+  for (auto& ts : s.scratch) {
+    ts.finished.clear();
+    ts.max_overlap = 0.0;
+    ts.bad_index = kNone;
+  }
   s.team.run([&](int tid) { s.body(tid, steps); });
   s.step += s.steps_done;
   s.time = static_cast<double>(s.step) * s.dt;

@@ -38,21 +38,36 @@ struct FinishedCrossing {
   ExitCrossing crossing;
 };
 
+// What one thread's drift found, for every thread to decide a later step by (Impl::body): the
+// largest displacement since the list's positions and the largest in-plane speed of its beads, the
+// largest overlap of the sweep before it (none for a call's first drift), and whether a bead left
+// the domain.
+struct DriftReport {
+  double max_displacement2 = 0.0;  // cm²
+  double max_speed2 = 0.0;         // cm²/s²
+  double max_overlap = 0.0;        // cm
+  bool bead_failed = false;
+};
+// A thread reads the others' report of the drift before its last; a thread is never more than two
+// drifts past the slowest one's (it waits for that report before its sweep), so four slots are
+// never written while read.
+constexpr std::size_t kReportRing = 4;
+
 struct alignas(64) ThreadScratch {
-  double max_displacement2 = 0.0;
-  double max_overlap = 0.0;
-  std::uint32_t bad_index = kNone;  // first bead of this thread that left the domain or went NaN
-  std::vector<PendingCrossing> pending;
+  double max_overlap = 0.0;         // the largest in this call to advance, cm
+  std::uint32_t bad_index = kNone;  // the first bead of this thread that left the domain or went
+                                    // NaN in this call to advance
+  // The crossings its last drift found among its beads, in bead order, to complete in its next
+  // sweep; those it is completing, and their beads' state at the end of the step.
+  std::vector<PendingCrossing> pending, watching;
   std::vector<FinishedCrossing> finished;
   std::vector<CrossingCandidate> candidates;
   std::array<Vec3, kWallKindCount + 1> wall_force{};  // last slot: the plates
-  // The crossings of the step now ending that this thread completes: their beads (sorted), their
-  // places in Impl::pending, and the beads' state at the end of the step.
-  std::vector<std::uint32_t> watch_bead, watch_pending;
+  std::vector<std::uint32_t> watch_bead;
   std::vector<StepEnd> watched;
-  // Impl::pending was not empty when this thread last read it: the next step must clear it, behind
-  // a barrier. Every thread read the same list, so every thread holds the same flag.
-  bool pending_seen = false;
+  // Its drifts' reports, slot drifts % kReportRing, each raised on Impl::reported once written.
+  std::array<DriftReport, kReportRing> reports{};
+  std::uint64_t drifts = 0;      // every thread drifts as often as the others
   std::uint64_t sweeps = 0;      // every thread sweeps as often as the others
   std::uint64_t busy_ticks = 0;  // in its sweeps since the last rebuild, waits left out
   // Its share of Impl::lay_out_pair_loads: one past the last bead its pairs reach, and the most
@@ -73,16 +88,22 @@ struct Simulation::Impl {
         c(derive_contact_constants(cfg.material)),
         team(threads),
         tails_done(static_cast<std::size_t>(threads)),
+        heads_done(static_cast<std::size_t>(threads)),
+        reported(static_cast<std::size_t>(threads)),
         rng(cfg.seed) {}
 
   SimulationConfig config;
   ContactConstants c;
   ThreadTeam team;
-  // Per thread: raised to its sweep count once its tail's pairs are done (Impl::sweep).
-  std::vector<TeamSignal> tails_done;
+  // Per thread, raised to its sweep count once its tail's pairs are done, and once its head is
+  // kicked and drifted (Impl::sweep); and to its drift count once its report is written.
+  std::vector<TeamSignal> tails_done, heads_done, reported;
   Rng rng;
   double dt = 0, half_dt = 0, inv_mass = 0, inv_inertia = 0, gap_cm = 0;
   double skin_cm = 0, cutoff2 = 0, removal_z = 0, walls_top = 0, x_limit = 0;
+  double max_acceleration_cm_s2 = 0;  // a bound while no overlap exceeds its limit (Impl::setup)
+  // The drift (by its number on every thread) whose positions the neighbour list was built at.
+  std::int64_t list_drift = -1;
   bool open = false;
   bool walls_changed = true;
   bool rebuild_needed = true;
@@ -96,7 +117,7 @@ struct Simulation::Impl {
   double insertion_z = 0.0;  // where reinjected beads come back
   std::atomic<bool> wall_overflow{false};
   std::vector<detail::ThreadScratch> scratch;
-  std::vector<detail::PendingCrossing> pending;  // this step's, all threads, in bead order
+  std::vector<detail::PendingCrossing> pending;  // every thread's, gathered by a rebuild
   std::vector<ExitCrossing> crossings;           // not yet taken
 
   // Beads, structure of arrays, in cell order.
@@ -182,18 +203,18 @@ struct Simulation::Impl {
   void lay_out_share(int tid);
   void assign_slots(int tid);
   void fill_incidences(int tid);
-  // What every thread decides the next step by, from every thread's last sweep: reduced by the last
-  // thread to reach the step's barrier, since a thread may write its next sweep's before the
-  // others have read these.
+  // What every thread decides a step by, from every thread's report of the drift before the last
+  // (Impl::body).
   struct StepFlags {
-    bool overlap_exceeded = false, bead_failed = false, crossings = false;
-    double max_displacement2 = 0.0;
-  } step_flags;
-  void reduce_step_flags();
-  void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now);
+    bool run_failed = false, list_outdated = false;
+  };
+  StepFlags lagged_flags(int tid);
+  void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now,
+                         double sweep_overlap);
   void watch_crossings(int tid);
   void complete_crossings(int tid);
-  void rebuild(int tid);
+  bool rebuild(int tid);  // false, with nothing changed, where a bead has failed
+  void take_pending(int tid);
   void rebuild_sort();    // serial: remove/reinject, cell sort, old → new map
   void keep_last_list();  // serial: the old list set aside, in O(1)
   std::array<double, 3> last_spring_of(std::uint32_t i, std::uint32_t j) const;
@@ -205,7 +226,9 @@ struct Simulation::Impl {
   void reinject_bead(std::uint32_t i);
   void wall_candidates(std::size_t i, bool keep_history);
   [[noreturn]] void fail_bad_bead(std::uint32_t index) const;
-  std::vector<double> configuration_signature() const;  // checked when a state is restored
+  std::vector<double> configuration_signature() const;      // checked when a state is restored
+  std::pair<detail::DriftReport, bool> last_drift() const;  // for a checkpoint
+  void set_last_drift(const detail::DriftReport& report, bool after_list);
 };
 
 }  // namespace siloflow::dem

@@ -8,12 +8,44 @@
 
 namespace siloflow::dem {
 
+using namespace detail;
+
 namespace {
 
 constexpr std::uint32_t kStateMagic = 0x53464c57;  // "SFLW"
-constexpr std::uint32_t kStateVersion = 2;
+constexpr std::uint32_t kStateVersion = 3;
 
 }  // namespace
+
+// The report of the last drift (reduced over the threads), which decides the next call's first
+// step (Impl::lagged_flags), and whether its displacement is from the list's positions.
+std::pair<DriftReport, bool> Simulation::Impl::last_drift() const {
+  DriftReport r;
+  const std::uint64_t drifts = scratch[0].drifts;
+  if (drifts == 0) return {r, false};
+  for (const ThreadScratch& ts : scratch) {
+    const DriftReport& q = ts.reports[(drifts - 1) % kReportRing];
+    r.max_displacement2 = std::max(r.max_displacement2, q.max_displacement2);
+    r.max_speed2 = std::max(r.max_speed2, q.max_speed2);
+    r.max_overlap = std::max(r.max_overlap, q.max_overlap);
+    r.bead_failed = r.bead_failed || q.bead_failed;
+  }
+  return {r, static_cast<std::int64_t>(drifts - 1) > list_drift};
+}
+
+// The last drift's report on every thread, as though each had made it; the list's drift before it
+// or at it.
+void Simulation::Impl::set_last_drift(const DriftReport& report, bool after_list) {
+  const std::uint64_t drifts = std::max<std::uint64_t>(scratch[0].drifts, 1);
+  for (std::size_t t = 0; t < scratch.size(); ++t) {
+    ThreadScratch& ts = scratch[t];
+    ts.drifts = drifts;
+    ts.reports[(drifts - 1) % kReportRing] = report;
+    ts.pending.clear();
+    reported[t].raise(drifts);
+  }
+  list_drift = static_cast<std::int64_t>(drifts) - (after_list ? 2 : 1);
+}
 
 // The derived quantities that must agree for a state to mean the same thing in another run.
 std::vector<double> Simulation::Impl::configuration_signature() const {
@@ -45,6 +77,12 @@ void Simulation::save_state(StateWriter& out) const {
   out.put(s.removed);
   out.put(s.reinjected);
   out.put(s.last_max_overlap);
+  const auto [last, after_list] = s.last_drift();
+  out.put(last.max_displacement2);
+  out.put(last.max_speed2);
+  out.put(last.max_overlap);
+  out.put(last.bead_failed);
+  out.put(after_list);
   out.put(s.insertion_z);
   out.put(s.rng.state());
   out.put_vector(s.id);
@@ -84,6 +122,12 @@ void Simulation::restore_state(StateReader& in) {
   s.removed = in.get<std::int64_t>();
   s.reinjected = in.get<std::int64_t>();
   s.last_max_overlap = in.get<double>();
+  DriftReport last;
+  last.max_displacement2 = in.get<double>();
+  last.max_speed2 = in.get<double>();
+  last.max_overlap = in.get<double>();
+  last.bead_failed = in.get<bool>();
+  const bool after_list = in.get<bool>();
   s.insertion_z = in.get<double>();
   s.rng.set_state(in.get<std::array<std::uint64_t, 4>>());
   s.id = in.get_vector<std::int64_t>();
@@ -138,6 +182,7 @@ void Simulation::restore_state(StateReader& in) {
   s.team.run([&s](int tid) { s.lay_out_pair_loads(tid); });
   s.wall_overflow = false;
   s.pending.clear();
+  s.set_last_drift(last, after_list);
 }
 
 }  // namespace siloflow::dem

@@ -41,6 +41,38 @@ TEST(Collision, HeadOnRestitutionAndDurationMatchTheModel) {
   EXPECT_NEAR(tc, 1.0013e-4, 1e-7);  // docs/model.md's t_c for the paper's beads
 }
 
+// The neighbour list is rebuilt from the positions one step back (Simulation::Impl::lagged_flags),
+// so the step's own motion must be allowed for. Here the skin is so thin that each bead covers 30 %
+// of half the skin in a step: a list that let a bead move half the skin before it was rebuilt
+// would, for some starting distances, list the pair a step or more after the beads touch, and they
+// would go on into each other unpushed. Ten starting distances a twentieth of a skin apart (the
+// beads close by 0.3 skin a step) try the phases of the rebuilds against the meeting; without the
+// allowance two of the ten fail.
+TEST(Collision, ThePairIsListedBeforeTheBeadsTouchWhenEachStepCoversAThirdOfTheSkin) {
+  auto config = testing::open_space_config();
+  const double tc = dem::collision_time_s(config.material);
+  config.numerics.time_step_s = tc / 1000.0;
+  const double d = config.material.diameter_cm;
+  const double speed_cm_s = 10.0;  // each bead, towards the other
+  config.numerics.skin_over_d = 2.0 * speed_cm_s * config.numerics.time_step_s / (0.3 * d);
+  const double skin = config.numerics.skin_over_d * d, y = testing::mid_gap_cm(config);
+  for (int phase = 0; phase < 10; ++phase) {
+    // Some forty skins apart: many rebuilds before they meet.
+    const double x = 0.5 * d + (20.0 + 0.05 * phase) * skin;
+    dem::Simulation sim(
+        config, {bead_at(0, -x, y, 10.0, speed_cm_s), bead_at(1, x, y, 10.0, -speed_cm_s)}, 1);
+    auto gap = [&] {
+      const auto b = sim.beads();
+      return std::hypot(b[1].x - b[0].x, b[1].y - b[0].y, b[1].z - b[0].z) - d;
+    };
+    while (gap() >= 0.0) sim.advance(1);
+    // Nothing but the pair acts along x: the step in which they first overlap has pushed them.
+    const auto touching = sim.beads();
+    EXPECT_GT(touching[1].vx - touching[0].vx, -2.0 * speed_cm_s) << "phase " << phase;
+    EXPECT_GT(sim.neighbour_rebuilds(), 10);
+  }
+}
+
 TEST(Collision, BeadOnPlateReboundsWithTheHigherWallRestitution) {
   auto config = testing::open_space_config();
   config.numerics.time_step_s = dem::collision_time_s(config.material) / 1000.0;
