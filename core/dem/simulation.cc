@@ -494,6 +494,20 @@ void Simulation::Impl::complete_crossings(int tid) {
   }
 }
 
+// Every thread's report of drift number `drift`, once written, reduced.
+DriftReport Simulation::Impl::drift_report(std::uint64_t drift) const {
+  DriftReport r;
+  for (std::size_t t = 0; t < scratch.size(); ++t) {
+    reported[t].wait_for(drift + 1);
+    const DriftReport& q = scratch[t].reports[drift % kReportRing];
+    r.max_displacement2 = std::max(r.max_displacement2, q.max_displacement2);
+    r.max_speed2 = std::max(r.max_speed2, q.max_speed2);
+    r.max_overlap = std::max(r.max_overlap, q.max_overlap);
+    r.bead_failed = r.bead_failed || q.bead_failed;
+  }
+  return r;
+}
+
 // Every thread's report of the drift before its last, waited for: a step is decided by the
 // positions one drift back, so that no thread waits at a barrier for the others' last drift. The
 // list is out of date where a bead may now be half the skin from where it was listed: the report's
@@ -505,15 +519,7 @@ Simulation::Impl::StepFlags Simulation::Impl::lagged_flags(int tid) {
   StepFlags f;
   if (drifts < 2) return f;
   const std::uint64_t lagged = drifts - 2;
-  DriftReport r;
-  for (std::size_t t = 0; t < scratch.size(); ++t) {
-    reported[t].wait_for(lagged + 1);
-    const DriftReport& q = scratch[t].reports[lagged % kReportRing];
-    r.max_displacement2 = std::max(r.max_displacement2, q.max_displacement2);
-    r.max_speed2 = std::max(r.max_speed2, q.max_speed2);
-    r.max_overlap = std::max(r.max_overlap, q.max_overlap);
-    r.bead_failed = r.bead_failed || q.bead_failed;
-  }
+  const DriftReport r = drift_report(lagged);
   f.run_failed =
       r.bead_failed || r.max_overlap > config.numerics.max_overlap_over_d * c.diameter_cm;
   const double listed = static_cast<std::int64_t>(lagged) > list_drift

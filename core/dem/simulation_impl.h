@@ -48,9 +48,9 @@ struct DriftReport {
   double max_overlap = 0.0;        // cm
   bool bead_failed = false;
 };
-// A thread reads the others' report of the drift before its last; a thread is never more than two
-// drifts past the slowest one's (it waits for that report before its sweep), so four slots are
-// never written while read.
+// A thread reads the others' reports of the drift before its last, and waits for them before its
+// sweep: so no thread writes a report more than three drifts after one that another thread may
+// still be reading, and four slots are never written while read.
 constexpr std::size_t kReportRing = 4;
 
 struct alignas(64) ThreadScratch {
@@ -209,6 +209,7 @@ struct Simulation::Impl {
     bool run_failed = false, list_outdated = false;
   };
   StepFlags lagged_flags(int tid);
+  detail::DriftReport drift_report(std::uint64_t drift) const;
   void start_bookkeeping(int tid, const DriftOutcome& out, std::int64_t step_now,
                          double sweep_overlap);
   void watch_crossings(int tid);

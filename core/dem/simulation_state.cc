@@ -20,17 +20,9 @@ constexpr std::uint32_t kStateVersion = 3;
 // The report of the last drift (reduced over the threads), which decides the next call's first
 // step (Impl::lagged_flags), and whether its displacement is from the list's positions.
 std::pair<DriftReport, bool> Simulation::Impl::last_drift() const {
-  DriftReport r;
   const std::uint64_t drifts = scratch[0].drifts;
-  if (drifts == 0) return {r, false};
-  for (const ThreadScratch& ts : scratch) {
-    const DriftReport& q = ts.reports[(drifts - 1) % kReportRing];
-    r.max_displacement2 = std::max(r.max_displacement2, q.max_displacement2);
-    r.max_speed2 = std::max(r.max_speed2, q.max_speed2);
-    r.max_overlap = std::max(r.max_overlap, q.max_overlap);
-    r.bead_failed = r.bead_failed || q.bead_failed;
-  }
-  return {r, static_cast<std::int64_t>(drifts - 1) > list_drift};
+  if (drifts == 0) return {DriftReport{}, false};
+  return {drift_report(drifts - 1), static_cast<std::int64_t>(drifts - 1) > list_drift};
 }
 
 // The last drift's report on every thread, as though each had made it; the list's drift before it
