@@ -68,6 +68,37 @@ TEST(Checkpoint, TheEngineResumesTheSameTrajectoryWithAnotherThreadCount) {
   EXPECT_EQ(reference.neighbour_rebuilds(), resumed.neighbour_rebuilds());
 }
 
+// A step's rebuild is decided by the drift one step back, which the state must carry: saved the
+// step before a rebuild falls due, a resumed engine rebuilds in that step as the uninterrupted one
+// does, and not a step later.
+TEST(Checkpoint, AStateSavedTheStepBeforeARebuildResumesWithThatRebuild) {
+  const auto config = hopper();
+  const auto beads = dem::hexagonal_fill(config, fill(600));
+  dem::Simulation reference(config, beads, 1);
+  reference.advance(4000);
+  reference.set_orifice_open(true);
+  reference.advance(3000);
+  // Step by step to the step before one that rebuilds.
+  std::string saved;
+  for (int s = 0; s < 2000 && saved.empty(); ++s) {
+    dem::StateWriter before;
+    reference.save_state(before);
+    const auto rebuilds = reference.neighbour_rebuilds();
+    reference.advance(1);
+    if (reference.neighbour_rebuilds() > rebuilds) saved = before.bytes();
+  }
+  ASSERT_FALSE(saved.empty()) << "a flowing bed rebuilds every few hundred steps";
+  dem::Simulation resumed(config, beads, 2);
+  dem::StateReader in(saved);
+  resumed.restore_state(in);
+  const auto rebuilds = resumed.neighbour_rebuilds();
+  resumed.advance(1);
+  EXPECT_EQ(resumed.neighbour_rebuilds(), rebuilds + 1);
+  reference.advance(500);
+  resumed.advance(500);
+  EXPECT_TRUE(same_beads(reference.beads(), resumed.beads()));
+}
+
 TEST(Checkpoint, TheEngineRefusesAStateOfAnotherConfigurationOrATruncatedOne) {
   const auto config = hopper();
   dem::Simulation sim(config, dem::hexagonal_fill(config, fill(200)), 1);
