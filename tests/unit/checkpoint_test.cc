@@ -29,6 +29,13 @@ bool same_beads(const std::vector<dem::BeadState>& a, const std::vector<dem::Bea
          std::memcmp(a.data(), b.data(), a.size() * sizeof(dem::BeadState)) == 0;
 }
 
+// Settled with the orifice closed, then flowing: contacts, crossings, reinjections.
+void settle_and_flow(dem::Simulation& sim, std::int64_t flow_steps) {
+  sim.advance(4000);
+  sim.set_orifice_open(true);
+  sim.advance(flow_steps);
+}
+
 // Restoring `bytes` into `sim` must fail with a CheckpointError that says `why`.
 void expect_refused(dem::Simulation& sim, const std::string& bytes, const std::string& why) {
   dem::StateReader in(bytes);
@@ -44,9 +51,7 @@ TEST(Checkpoint, TheEngineResumesTheSameTrajectoryWithAnotherThreadCount) {
   const auto config = hopper();
   const auto beads = dem::hexagonal_fill(config, fill(600));
   dem::Simulation reference(config, beads, 1);
-  reference.advance(4000);
-  reference.set_orifice_open(true);
-  reference.advance(5000);  // flowing: contacts, crossings, reinjections
+  settle_and_flow(reference, 5000);
   dem::StateWriter saved;
   reference.save_state(saved);
   const auto steps_at_save = reference.step_count();
@@ -75,9 +80,7 @@ TEST(Checkpoint, AStateSavedTheStepBeforeARebuildResumesWithThatRebuild) {
   const auto config = hopper();
   const auto beads = dem::hexagonal_fill(config, fill(600));
   dem::Simulation reference(config, beads, 1);
-  reference.advance(4000);
-  reference.set_orifice_open(true);
-  reference.advance(3000);
+  settle_and_flow(reference, 3000);
   // Step by step to the step before one that rebuilds.
   std::string saved;
   for (int s = 0; s < 2000 && saved.empty(); ++s) {
