@@ -26,9 +26,9 @@ void Simulation::Impl::setup(const std::vector<BeadState>& beads) {
   skin_cm = config.numerics.skin_over_d * d;
   cutoff2 = (d + skin_cm) * (d + skin_cm);
   removal_z = -config.numerics.removal_depth_over_d * d;
-  // The most a bead can gain in speed over a step while the run is valid: nine contacts (six
-  // beads around it in the layer, a plate and two walls) at the overlap bound, each counted at
-  // twice its spring's force for the dashpot and the friction, and the weight (Impl::lagged_flags).
+  // A bound on a bead's acceleration while the run is valid: nine contacts (six beads around it
+  // in the layer, a plate and two walls) at the overlap bound, each counted at twice its spring's
+  // force for the dashpot and the friction, and the weight (Impl::lagged_flags).
   max_acceleration_cm_s2 =
       9.0 * 2.0 * c.kn_g_s2 * config.numerics.max_overlap_over_d * d / c.mass_g + kGravity_cm_s2;
   x_limit = 0.5 * config.silo.width_cm + c.radius_cm;
