@@ -33,7 +33,6 @@ void Simulation::Impl::set_last_drift(const DriftReport& report, bool after_list
     ThreadScratch& ts = scratch[t];
     ts.drifts = drifts;
     ts.reports[(drifts - 1) % kReportRing] = report;
-    ts.pending.clear();
     reported[t].raise(drifts);
   }
   list_drift = static_cast<std::int64_t>(drifts) - (after_list ? 2 : 1);
@@ -173,7 +172,7 @@ void Simulation::restore_state(StateReader& in) {
   }
   s.team.run([&s](int tid) { s.lay_out_pair_loads(tid); });
   s.wall_overflow = false;
-  s.pending.clear();
+  for (ThreadScratch& ts : s.scratch) ts.pending.clear();  // a call's last sweep completes them
   s.set_last_drift(last, after_list);
 }
 
