@@ -232,6 +232,12 @@ void run_paper_flowing(const std::vector<int>& thread_counts, double scale,
   for (int threads : thread_counts) {
     FlowingWindow window(kFlowingAt_s + kWindow_s * scale, false);
     protocol::run_discharge(spec, threads, &window, state);
+    if (window.steps_ <= 0) {
+      // The window is timed between two progress reports: a shorter one has nothing to time.
+      std::fprintf(stderr, "paper-flowing: a window of %g s (--scale=%g) is too short to time\n",
+                   kWindow_s * scale, scale);
+      std::exit(2);
+    }
     const double beads = static_cast<double>(window.beads_);
     std::printf("case=paper-flowing threads=%d ns_per_particle_step=%.1f rss_bytes_per_bead=%.0f\n",
                 threads, 1e9 * window.seconds() / (static_cast<double>(window.steps_) * beads),
@@ -247,6 +253,7 @@ void run_paper_flowing(const std::vector<int>& thread_counts, double scale,
 int main(int argc, char** argv) {
   std::string cases = "standard,large,paper", threads = "1,2";
   double scale = 1.0;
+  std::string scale_text = "1";
   bool probes = false;
   std::string cache;
   double skin = 0.0;  // the engine's default
@@ -263,13 +270,18 @@ int main(int argc, char** argv) {
     } else if (a.rfind("--skin=", 0) == 0) {
       skin = std::atof(a.c_str() + 7);  // Verlet skin in bead diameters, for tuning
     } else if (a.rfind("--scale=", 0) == 0) {
-      scale = std::atof(a.c_str() + 8);  // fraction of every step count, for a quick look
+      scale_text = a.substr(8);
+      scale = std::atof(scale_text.c_str());  // fraction of every step count, for a quick look
     } else {
       std::fprintf(stderr,
                    "usage: bench_engine [--cases=standard,large,paper,paper-point,paper-flowing] "
                    "[--threads=1,2] [--scale=1] [--probes] [--settled-cache=DIR] [--skin=D]\n");
       return 2;
     }
+  }
+  if (!(scale > 0.0 && std::isfinite(scale))) {
+    std::fprintf(stderr, "--scale must be a positive number, got '%s'\n", scale_text.c_str());
+    return 2;
   }
   auto steps = [&](double n) { return static_cast<std::int64_t>(n * scale) + 1; };
   // The peers' settling: 150000 steps for the standard bed, 30000 for the large one.
@@ -279,7 +291,14 @@ int main(int argc, char** argv) {
       {"paper", 40.0, 120000, steps(20000), steps(2000), steps(5000)},
   };
   std::vector<int> thread_counts;
-  for (const auto& t : split(threads)) thread_counts.push_back(std::atoi(t.c_str()));
+  for (const auto& t : split(threads)) {
+    const int n = std::atoi(t.c_str());
+    if (n < 1) {
+      std::fprintf(stderr, "--threads takes counts of at least 1, got '%s'\n", t.c_str());
+      return 2;
+    }
+    thread_counts.push_back(n);
+  }
   for (const auto& name : split(cases)) {
     if (name == "paper-point") {
       run_paper_point(thread_counts, scale, skin);
