@@ -65,7 +65,9 @@ TEST(Collision, ThePairIsListedBeforeTheBeadsTouchWhenEachStepCoversAThirdOfTheS
       const auto b = sim.beads();
       return std::hypot(b[1].x - b[0].x, b[1].y - b[0].y, b[1].z - b[0].z) - d;
     };
-    while (gap() >= 0.0) sim.advance(1);
+    // They close by 0.3 skin a step from some forty skins: they meet within some 140 steps.
+    for (int step = 0; step < 1000 && gap() >= 0.0; ++step) sim.advance(1);
+    ASSERT_LT(gap(), 0.0) << "phase " << phase << ": the beads never met";
     // Nothing but the pair acts along x: the step in which they first overlap has pushed them.
     const auto touching = sim.beads();
     EXPECT_GT(touching[1].vx - touching[0].vx, -2.0 * speed_cm_s) << "phase " << phase;
